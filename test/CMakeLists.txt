@@ -1,0 +1,17 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Tests reach the shared real data by a path relative to the repository root; where it is absent
+# they skip with a message.
+set(GILNAV_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data")
+
+file(GLOB GILNAV_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+add_executable(gilnav_tests ${GILNAV_TEST_SOURCES})
+target_link_libraries(gilnav_tests PRIVATE gilnav GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
+target_compile_options(gilnav_tests PRIVATE ${GILNAV_WARNINGS})
+target_compile_definitions(gilnav_tests PRIVATE
+  GILNAV_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  GILNAV_SHARED_DATA="${GILNAV_SHARED_DATA}"
+  GILNAV_CLI="$<TARGET_FILE:gilnav_cli>")
+add_dependencies(gilnav_tests gilnav_cli)
+gtest_discover_tests(gilnav_tests WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
