@@ -1,2 +1,34 @@
-// placeholder replaced below
-int main() { return 0; }
+// gilnav: command line of the navigation engine. Library errors arrive as exceptions and leave here as
+// one message on stderr and a non-zero exit status.
+#include <cstdio>
+#include <exception>
+#include <map>
+
+#include "commands.hpp"
+#include "gilnav/core/error.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"gilnav: GNSS PPP / IMU / LiDAR navigation engine"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "gilnav 0.1.0");
+  std::map<std::string, gilnav::cli::Action> actions;
+  actions["eval"] = gilnav::cli::add_eval_command(app);
+  actions["config"] = gilnav::cli::add_config_command(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  for (auto* sub : app.get_subcommands()) {
+    try {
+      return actions.at(sub->get_name())();
+    } catch (const gilnav::Error& e) {
+      std::fprintf(stderr, "gilnav %s: error: %s\n", sub->get_name().c_str(), e.what());
+      return 1;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "gilnav %s: internal error: %s\n", sub->get_name().c_str(), e.what());
+      return 3;
+    }
+  }
+  return 2;
+}

@@ -1,0 +1,87 @@
+// Scoring an estimated trajectory against a truth: time association (nearest epoch within a tolerance,
+// never interpolated across gaps), ENU errors relative to the truth, accuracy statistics, availability
+// and convergence times. Used by `gilnav eval` and by the benchmarks.
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "gilnav/core/time.hpp"
+#include "gilnav/io/trajectory.hpp"
+
+namespace gilnav {
+
+class Config;
+
+struct EvalOptions {
+  double time_tolerance_s = 0.005;  // |t_est - t_truth| for two epochs to be the same
+  std::optional<GpsTime> from;      // window start (inclusive); default: first truth epoch
+  std::optional<GpsTime> to;        // window end (inclusive); default: last truth epoch
+  double skip_s = 0.0;              // seconds after the window start left out of the accuracy figures
+  std::vector<double> convergence_thresholds_m{0.2, 0.1};  // horizontal error thresholds
+
+  // Keys: eval.time_tolerance_s, eval.skip_s, eval.convergence_thresholds_m
+  void load(Config& cfg);
+};
+
+// The truth: a trajectory, or one static point (every estimate epoch is compared with it).
+struct Truth {
+  std::optional<Trajectory> trajectory;
+  std::optional<Eigen::Vector3d> static_p_ecef;
+  std::string name;
+};
+
+struct ScalarStats {
+  double mean = 0.0, rms = 0.0, std = 0.0, max = 0.0, p95 = 0.0;
+};
+
+struct Convergence {
+  double threshold_m = 0.0;
+  std::optional<double> time_s;  // since the window start; nullopt: never stays below
+};
+
+struct EpochError {
+  GpsTime t;
+  Eigen::Vector3d enu;
+  SolutionStatus status = SolutionStatus::None;
+};
+
+struct EvalResult {
+  GpsTime window_start, window_end, score_start;
+  int truth_epochs = 0;   // truth epochs in the scored part of the window
+  int epochs = 0;         // of these, epochs with an estimate
+  double availability = 0.0;
+  Eigen::Vector3d rmse_enu = Eigen::Vector3d::Zero();
+  Eigen::Vector3d mean_enu = Eigen::Vector3d::Zero();
+  Eigen::Vector3d std_enu = Eigen::Vector3d::Zero();
+  Eigen::Vector3d max_enu = Eigen::Vector3d::Zero();  // max |error| per axis
+  ScalarStats h, d3, u;                                // horizontal, 3D, |up|
+  std::vector<Convergence> convergence;
+  // Velocity (m/s, ENU) and attitude (deg: roll, pitch, heading) errors where both sides have them.
+  int vel_epochs = 0;
+  Eigen::Vector3d vel_rmse_enu = Eigen::Vector3d::Zero();
+  double vel_rms_3d = 0.0, vel_max_3d = 0.0;
+  int att_epochs = 0;
+  Eigen::Vector3d att_rmse_deg = Eigen::Vector3d::Zero();
+  Eigen::Vector3d att_mean_deg = Eigen::Vector3d::Zero();
+  Eigen::Vector3d att_max_deg = Eigen::Vector3d::Zero();
+  std::vector<EpochError> errors;  // every associated epoch in the window (skip included), in time order
+};
+
+// Throws Error when nothing can be compared (no overlap in time, empty window).
+EvalResult evaluate(const Truth& truth, const Trajectory& est, const EvalOptions& opt);
+
+// Paper-style table, and the JSON object (keys: epochs, truth_epochs, availability, rmse_enu, mean_enu,
+// std_enu, max_enu, mean_2d, rms_2d, max_2d, std_2d, p95_2d, mean_3d, rms_3d, max_3d, std_3d, p95_u,
+// max_u, conv_h_0p2_s, conv_h_0p1_s (null: never), window, vel_*, att_*).
+std::string format_eval_table(const EvalResult& r, const std::string& truth_name, const std::string& est_name);
+std::string format_eval_json(const EvalResult& r);
+// Per-epoch errors as CSV: week,tow,e,n,u,h,status.
+void write_eval_errors_csv(const std::string& path, const EvalResult& r);
+
+// Threshold 0.2 -> "conv_h_0p2_s".
+std::string convergence_key(double threshold_m);
+
+}  // namespace gilnav

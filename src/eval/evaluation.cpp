@@ -1,0 +1,179 @@
+#include "gilnav/eval/evaluation.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "gilnav/core/config.hpp"
+#include "gilnav/core/error.hpp"
+#include "gilnav/core/frames.hpp"
+
+namespace gilnav {
+
+void EvalOptions::load(Config& cfg) {
+  cfg.get_positive("eval.time_tolerance_s", time_tolerance_s);
+  cfg.get("eval.skip_s", skip_s, 0.0);
+  cfg.get("eval.convergence_thresholds_m", convergence_thresholds_m);
+  for (double t : convergence_thresholds_m)
+    if (!(t > 0.0)) throw ConfigError(cfg.origin(), "eval.convergence_thresholds_m", "thresholds must be > 0");
+}
+
+std::string convergence_key(double threshold_m) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", threshold_m);
+  std::string s = buf;
+  std::replace(s.begin(), s.end(), '.', 'p');
+  return "conv_h_" + s + "_s";
+}
+
+namespace {
+
+ScalarStats scalar_stats(std::vector<double> v) {
+  ScalarStats s;
+  if (v.empty()) return s;
+  double sum = 0.0, sq = 0.0;
+  for (double x : v) {
+    sum += x;
+    sq += x * x;
+    s.max = std::max(s.max, x);
+  }
+  const double n = static_cast<double>(v.size());
+  s.mean = sum / n;
+  s.rms = std::sqrt(sq / n);
+  s.std = std::sqrt(std::max(0.0, sq / n - s.mean * s.mean));
+  // 95th percentile, nearest rank.
+  const size_t k = static_cast<size_t>(std::ceil(0.95 * n)) - 1;
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(k), v.end());
+  s.p95 = v[k];
+  return s;
+}
+
+// Nearest estimate epoch to t with a solution, within tol; nullptr otherwise.
+const TrajectoryEpoch* associate(const std::vector<TrajectoryEpoch>& est, const GpsTime& t, double tol) {
+  auto it = std::lower_bound(est.begin(), est.end(), t, [](const TrajectoryEpoch& e, const GpsTime& x) { return e.t < x; });
+  const TrajectoryEpoch* best = nullptr;
+  double best_dt = tol;
+  for (auto c : {it, it == est.begin() ? est.end() : it - 1}) {
+    if (c == est.end()) continue;
+    const double dt = std::abs(c->t - t);
+    if (dt <= best_dt && c->status != SolutionStatus::None) {
+      best = &*c;
+      best_dt = dt;
+    }
+  }
+  return best;
+}
+
+struct Pair {
+  const TrajectoryEpoch* est;
+  const TrajectoryEpoch* truth;  // nullptr for a static truth
+};
+
+}  // namespace
+
+EvalResult evaluate(const Truth& truth, const Trajectory& est, const EvalOptions& opt) {
+  if (!truth.trajectory && !truth.static_p_ecef) throw Error("evaluate: no truth given");
+  if (est.epochs.empty()) throw Error(est.source + ": no estimate epochs");
+  EvalResult r;
+  // The reference epochs: truth epochs, or the estimate's own epochs for a static truth.
+  const std::vector<TrajectoryEpoch>& ref = truth.trajectory ? truth.trajectory->epochs : est.epochs;
+  if (ref.empty()) throw Error(truth.name + ": no truth epochs");
+  r.window_start = opt.from ? *opt.from : ref.front().t;
+  r.window_end = opt.to ? *opt.to : ref.back().t;
+  if (r.window_end < r.window_start) throw Error("evaluation window ends before it starts");
+  r.score_start = r.window_start + opt.skip_s;
+
+  std::vector<Pair> pairs;
+  std::vector<bool> scored;
+  for (const auto& t : ref) {
+    if (t.t < r.window_start || t.t > r.window_end) continue;
+    const bool in_score = t.t >= r.score_start;
+    if (truth.trajectory) {
+      if (in_score) ++r.truth_epochs;
+      if (const TrajectoryEpoch* e = associate(est.epochs, t.t, opt.time_tolerance_s)) {
+        pairs.push_back({e, &t});
+        scored.push_back(in_score);
+      }
+    } else {
+      if (in_score) ++r.truth_epochs;
+      if (t.status != SolutionStatus::None) {
+        pairs.push_back({&t, nullptr});
+        scored.push_back(in_score);
+      }
+    }
+  }
+  if (pairs.empty())
+    throw Error("no estimate epoch of " + est.source + " matches a truth epoch of " + truth.name + " within " +
+                std::to_string(opt.time_tolerance_s) + " s inside the window " + to_string(r.window_start) + " .. " +
+                to_string(r.window_end) + " GPST");
+
+  std::vector<double> h, d3, u;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero(), sq = Eigen::Vector3d::Zero();
+  Eigen::Vector3d vsq = Eigen::Vector3d::Zero(), asq = Eigen::Vector3d::Zero(), asum = Eigen::Vector3d::Zero();
+  double v3sq = 0.0;
+  for (size_t i = 0; i < pairs.size(); ++i) {
+    const Eigen::Vector3d p_ref = pairs[i].truth ? pairs[i].truth->p_ecef : *truth.static_p_ecef;
+    const Geodetic g = geodetic_from_ecef(p_ref);
+    const Eigen::Matrix3d R = R_enu_ecef(g.lat, g.lon);
+    const Eigen::Vector3d err = R * (pairs[i].est->p_ecef - p_ref);
+    r.errors.push_back({pairs[i].est->t, err, pairs[i].est->status});
+    if (!scored[i]) continue;
+    ++r.epochs;
+    sum += err;
+    sq += err.cwiseAbs2();
+    r.max_enu = r.max_enu.cwiseMax(err.cwiseAbs());
+    h.push_back(err.head<2>().norm());
+    d3.push_back(err.norm());
+    u.push_back(std::abs(err.z()));
+    const TrajectoryEpoch* te = pairs[i].truth;
+    if (te && te->v_ecef && pairs[i].est->v_ecef) {
+      const Eigen::Vector3d dv = R * (*pairs[i].est->v_ecef - *te->v_ecef);
+      ++r.vel_epochs;
+      vsq += dv.cwiseAbs2();
+      v3sq += dv.squaredNorm();
+      r.vel_max_3d = std::max(r.vel_max_3d, dv.norm());
+    }
+    if (te && te->attitude && pairs[i].est->attitude) {
+      const Euler& a = *pairs[i].est->attitude;
+      const Euler& b = *te->attitude;
+      const Eigen::Vector3d da(wrap_pi(a.roll - b.roll) * kRadToDeg, wrap_pi(a.pitch - b.pitch) * kRadToDeg,
+                               wrap_pi(a.heading - b.heading) * kRadToDeg);
+      ++r.att_epochs;
+      asum += da;
+      asq += da.cwiseAbs2();
+      r.att_max_deg = r.att_max_deg.cwiseMax(da.cwiseAbs());
+    }
+  }
+  if (r.epochs == 0) throw Error("no estimate epoch inside the scored window (after --skip)");
+  const double n = r.epochs;
+  r.availability = r.truth_epochs > 0 ? n / r.truth_epochs : 0.0;
+  r.mean_enu = sum / n;
+  r.rmse_enu = (sq / n).cwiseSqrt();
+  r.std_enu = (sq / n - r.mean_enu.cwiseAbs2()).cwiseMax(0.0).cwiseSqrt();
+  r.h = scalar_stats(h);
+  r.d3 = scalar_stats(d3);
+  r.u = scalar_stats(u);
+  if (r.vel_epochs > 0) {
+    r.vel_rmse_enu = (vsq / r.vel_epochs).cwiseSqrt();
+    r.vel_rms_3d = std::sqrt(v3sq / r.vel_epochs);
+  }
+  if (r.att_epochs > 0) {
+    r.att_mean_deg = asum / r.att_epochs;
+    r.att_rmse_deg = (asq / r.att_epochs).cwiseSqrt();
+  }
+  // Convergence: the first epoch after which the horizontal error stays below the threshold until the
+  // window end, measured from the window start, over every associated epoch of the window.
+  for (double thr : opt.convergence_thresholds_m) {
+    Convergence c;
+    c.threshold_m = thr;
+    long last_bad = -1;
+    for (size_t i = 0; i < r.errors.size(); ++i)
+      if (r.errors[i].enu.head<2>().norm() >= thr) last_bad = static_cast<long>(i);
+    if (last_bad + 1 < static_cast<long>(r.errors.size())) c.time_s = r.errors[static_cast<size_t>(last_bad + 1)].t - r.window_start;
+    r.convergence.push_back(c);
+  }
+  return r;
+}
+
+}  // namespace gilnav

@@ -1,0 +1,160 @@
+// The project's own trajectory CSV (column contract in include/gilnav/io/trajectory.hpp).
+#include <cstdio>
+#include <map>
+#include <memory>
+
+#include "gilnav/core/error.hpp"
+#include "gilnav/core/frames.hpp"
+#include "gilnav/io/text_fields.hpp"
+#include "gilnav/io/text_file.hpp"
+#include "gilnav/io/trajectory.hpp"
+
+namespace gilnav {
+namespace {
+
+struct FileCloser {
+  void operator()(FILE* f) const {
+    if (f) std::fclose(f);
+  }
+};
+
+bool has_velocity(const Trajectory& t) {
+  for (const auto& e : t.epochs)
+    if (e.v_ecef) return true;
+  return false;
+}
+bool has_attitude(const Trajectory& t) {
+  for (const auto& e : t.epochs)
+    if (e.attitude) return true;
+  return false;
+}
+template <typename F>
+bool any_of(const Trajectory& t, F f) {
+  for (const auto& e : t.epochs)
+    if (f(e)) return true;
+  return false;
+}
+
+}  // namespace
+
+void write_trajectory_csv(const std::string& path, const Trajectory& traj) {
+  std::unique_ptr<FILE, FileCloser> f(std::fopen(path.c_str(), "w"));
+  if (!f) throw Error(path + ": cannot open for writing");
+  const bool vel = has_velocity(traj), att = has_attitude(traj);
+  const bool sd = any_of(traj, [](const TrajectoryEpoch& e) { return e.sd_enu.has_value(); });
+  const bool sdv = any_of(traj, [](const TrajectoryEpoch& e) { return e.sd_v_enu.has_value(); });
+  const bool sda = any_of(traj, [](const TrajectoryEpoch& e) { return e.sd_att.has_value(); });
+  std::fprintf(f.get(), "week,tow,x_ecef,y_ecef,z_ecef,lat_deg,lon_deg,h_m");
+  if (vel) std::fprintf(f.get(), ",vx_ecef,vy_ecef,vz_ecef");
+  if (att) std::fprintf(f.get(), ",roll_deg,pitch_deg,heading_deg");
+  if (sd) std::fprintf(f.get(), ",sd_e,sd_n,sd_u");
+  if (sdv) std::fprintf(f.get(), ",sd_ve,sd_vn,sd_vu");
+  if (sda) std::fprintf(f.get(), ",sd_roll_deg,sd_pitch_deg,sd_heading_deg");
+  std::fprintf(f.get(), ",status,num_sats\n");
+  for (const auto& e : traj.epochs) {
+    const Geodetic g = geodetic_from_ecef(e.p_ecef);
+    std::fprintf(f.get(), "%d,%.6f,%.4f,%.4f,%.4f,%.9f,%.9f,%.4f", e.t.week(), e.t.tow(), e.p_ecef.x(), e.p_ecef.y(),
+                 e.p_ecef.z(), g.lat * kRadToDeg, g.lon * kRadToDeg, g.h);
+    if (vel) {
+      if (e.v_ecef)
+        std::fprintf(f.get(), ",%.4f,%.4f,%.4f", e.v_ecef->x(), e.v_ecef->y(), e.v_ecef->z());
+      else
+        std::fprintf(f.get(), ",,,");
+    }
+    if (att) {
+      if (e.attitude)
+        std::fprintf(f.get(), ",%.5f,%.5f,%.5f", e.attitude->roll * kRadToDeg, e.attitude->pitch * kRadToDeg,
+                     e.attitude->heading * kRadToDeg);
+      else
+        std::fprintf(f.get(), ",,,");
+    }
+    auto triple = [&](bool col, const std::optional<Eigen::Vector3d>& v, double scale, const char* fmt) {
+      if (!col) return;
+      if (v)
+        std::fprintf(f.get(), fmt, v->x() * scale, v->y() * scale, v->z() * scale);
+      else
+        std::fprintf(f.get(), ",,,");
+    };
+    triple(sd, e.sd_enu, 1.0, ",%.4f,%.4f,%.4f");
+    triple(sdv, e.sd_v_enu, 1.0, ",%.4f,%.4f,%.4f");
+    triple(sda, e.sd_att, kRadToDeg, ",%.5f,%.5f,%.5f");
+    std::fprintf(f.get(), ",%d,%d\n", static_cast<int>(e.status), e.num_sats);
+  }
+  if (std::ferror(f.get())) throw Error(path + ": write failed");
+}
+
+Trajectory read_trajectory_csv(const std::string& path) {
+  TextFile file(path);
+  Trajectory traj;
+  traj.source = path;
+  std::string line;
+  if (!file.getline(line)) throw ParseError(path, 0, "empty file (expected a header line starting with 'week,tow')");
+  std::vector<std::string_view> fields;
+  split_fields(line, ',', fields);
+  std::map<std::string, int> col;
+  for (size_t i = 0; i < fields.size(); ++i) col[std::string(fields[i])] = static_cast<int>(i);
+  for (const char* req : {"week", "tow", "x_ecef", "y_ecef", "z_ecef"})
+    if (!col.count(req)) throw ParseError(path, 1, std::string("header lacks the required column '") + req + "'");
+  auto idx = [&](const char* name) { return col.count(name) ? col[name] : -1; };
+  const int iw = idx("week"), it = idx("tow"), ix = idx("x_ecef"), iy = idx("y_ecef"), iz = idx("z_ecef");
+  const int ivx = idx("vx_ecef"), ivy = idx("vy_ecef"), ivz = idx("vz_ecef");
+  const int ir = idx("roll_deg"), ip = idx("pitch_deg"), ih = idx("heading_deg");
+  const int ise = idx("sd_e"), isn = idx("sd_n"), isu = idx("sd_u");
+  const int ist = idx("status"), ins = idx("num_sats");
+  std::vector<int> lines;
+  while (file.getline(line)) {
+    if (trim(line).empty()) continue;
+    const int ln = file.line_number();
+    split_fields(line, ',', fields);
+    if (fields.size() != col.size())
+      throw ParseError(path, ln, "expected " + std::to_string(col.size()) + " fields as in the header, got " + std::to_string(fields.size()));
+    auto num = [&](int i, const char* name) {
+      double v = 0.0;
+      if (!parse_number(fields[i], v))
+        throw ParseError(path, ln, std::string("column '") + name + "': not a number: '" + std::string(fields[i]) + "'");
+      return v;
+    };
+    // Optional triples: all three empty means "not available at this epoch".
+    auto opt3 = [&](int a, int b, int c, const char* name) -> std::optional<Eigen::Vector3d> {
+      if (a < 0 || b < 0 || c < 0) return std::nullopt;
+      if (fields[a].empty() && fields[b].empty() && fields[c].empty()) return std::nullopt;
+      return Eigen::Vector3d(num(a, name), num(b, name), num(c, name));
+    };
+    TrajectoryEpoch e;
+    int week = 0;
+    if (!parse_int(fields[iw], week) || week < 0) throw ParseError(path, ln, "column 'week': not a GPS week: '" + std::string(fields[iw]) + "'");
+    const double tow = num(it, "tow");
+    if (tow < 0.0 || tow >= kSecondsPerWeek) throw ParseError(path, ln, "column 'tow' out of [0, 604800)");
+    e.t = GpsTime::from_week_tow(week, tow);
+    e.p_ecef = Eigen::Vector3d(num(ix, "x_ecef"), num(iy, "y_ecef"), num(iz, "z_ecef"));
+    e.v_ecef = opt3(ivx, ivy, ivz, "v*_ecef");
+    if (auto a = opt3(ir, ip, ih, "attitude")) e.attitude = Euler{(*a)[0] * kDegToRad, (*a)[1] * kDegToRad, (*a)[2] * kDegToRad};
+    e.sd_enu = opt3(ise, isn, isu, "sd_*");
+    if (e.sd_enu && (e.sd_enu->array() < 0.0).any()) throw ParseError(path, ln, "negative standard deviation");
+    if (ist >= 0) {
+      int s = 0;
+      if (!parse_int(fields[ist], s) || s < 0 || s > 7) throw ParseError(path, ln, "column 'status': expected 0..7");
+      e.status = static_cast<SolutionStatus>(s);
+    }
+    if (ins >= 0 && !parse_int(fields[ins], e.num_sats)) throw ParseError(path, ln, "column 'num_sats': not an integer");
+    traj.epochs.push_back(e);
+    lines.push_back(ln);
+  }
+  if (traj.epochs.empty()) throw ParseError(path, file.line_number(), "no epochs after the header");
+  check_time_order(traj, lines);
+  return traj;
+}
+
+void check_time_order(const Trajectory& traj, const std::vector<int>& line_numbers) {
+  for (size_t i = 1; i < traj.epochs.size(); ++i) {
+    const double dt = traj.epochs[i].t - traj.epochs[i - 1].t;
+    if (dt <= 0.0) {
+      const int ln = i < line_numbers.size() ? line_numbers[i] : 0;
+      throw ParseError(traj.source, ln,
+                       dt == 0.0 ? "duplicate time stamp " + to_string(traj.epochs[i].t) + " GPST"
+                                 : "time goes backwards by " + std::to_string(-dt) + " s (to " + to_string(traj.epochs[i].t) + " GPST)");
+    }
+  }
+}
+
+}  // namespace gilnav

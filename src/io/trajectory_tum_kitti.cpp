@@ -1,0 +1,128 @@
+// TUM and KITTI trajectory files in a local ENU frame (origin written as a comment / sidecar).
+#include <Eigen/Geometry>
+#include <cstdio>
+#include <memory>
+
+#include "gilnav/core/error.hpp"
+#include "gilnav/core/frames.hpp"
+#include "gilnav/io/text_fields.hpp"
+#include "gilnav/io/text_file.hpp"
+#include "gilnav/io/trajectory.hpp"
+
+namespace gilnav {
+namespace {
+
+struct FileCloser {
+  void operator()(FILE* f) const {
+    if (f) std::fclose(f);
+  }
+};
+using FilePtr = std::unique_ptr<FILE, FileCloser>;
+
+FilePtr open_w(const std::string& path) {
+  FilePtr f(std::fopen(path.c_str(), "w"));
+  if (!f) throw Error(path + ": cannot open for writing");
+  return f;
+}
+
+Eigen::Vector3d origin_of(const Trajectory& traj, const std::optional<Eigen::Vector3d>& origin) {
+  if (origin) return *origin;
+  if (traj.epochs.empty()) throw Error(traj.source + ": empty trajectory, no ENU origin");
+  return traj.epochs.front().p_ecef;
+}
+
+}  // namespace
+
+Eigen::Matrix3d R_enu0_body(const TrajectoryEpoch& e, const Eigen::Vector3d& origin_ecef) {
+  if (!e.attitude) return Eigen::Matrix3d::Identity();
+  const Geodetic g0 = geodetic_from_ecef(origin_ecef);
+  const Geodetic g = geodetic_from_ecef(e.p_ecef);
+  return R_enu_ecef(g0.lat, g0.lon) * R_ned_ecef(g.lat, g.lon).transpose() * R_n_b_from_euler(*e.attitude);
+}
+
+void write_trajectory_tum(const std::string& path, const Trajectory& traj, std::optional<Eigen::Vector3d> origin) {
+  const Eigen::Vector3d o = origin_of(traj, origin);
+  const Geodetic g0 = geodetic_from_ecef(o);
+  const Eigen::Matrix3d R_enu0_ecef = R_enu_ecef(g0.lat, g0.lon);
+  FilePtr f = open_w(path);
+  std::fprintf(f.get(), "# gilnav TUM trajectory: t = GPST seconds since 1980-01-06, position/orientation of the body (FRD) in ENU\n");
+  std::fprintf(f.get(), "# origin_ecef %.4f %.4f %.4f lat_deg %.9f lon_deg %.9f h_m %.4f\n", o.x(), o.y(), o.z(),
+               g0.lat * kRadToDeg, g0.lon * kRadToDeg, g0.h);
+  for (const auto& e : traj.epochs) {
+    const Eigen::Vector3d p = R_enu0_ecef * (e.p_ecef - o);
+    const Eigen::Quaterniond q(R_enu0_body(e, o));
+    std::fprintf(f.get(), "%.6f %.4f %.4f %.4f %.9f %.9f %.9f %.9f\n", e.t.to_double(), p.x(), p.y(), p.z(), q.x(), q.y(),
+                 q.z(), q.w());
+  }
+}
+
+void write_trajectory_kitti(const std::string& path, const std::string& times_path, const Trajectory& traj,
+                            std::optional<Eigen::Vector3d> origin) {
+  const Eigen::Vector3d o = origin_of(traj, origin);
+  const Geodetic g0 = geodetic_from_ecef(o);
+  const Eigen::Matrix3d R_enu0_ecef = R_enu_ecef(g0.lat, g0.lon);
+  FilePtr f = open_w(path);
+  FilePtr ft = open_w(times_path);
+  std::fprintf(ft.get(), "# GPST seconds since 1980-01-06 of each pose line; ENU origin_ecef %.4f %.4f %.4f\n", o.x(), o.y(), o.z());
+  for (const auto& e : traj.epochs) {
+    const Eigen::Vector3d p = R_enu0_ecef * (e.p_ecef - o);
+    const Eigen::Matrix3d R = R_enu0_body(e, o);
+    std::fprintf(f.get(), "%.9f %.9f %.9f %.4f %.9f %.9f %.9f %.4f %.9f %.9f %.9f %.4f\n", R(0, 0), R(0, 1), R(0, 2), p.x(),
+                 R(1, 0), R(1, 1), R(1, 2), p.y(), R(2, 0), R(2, 1), R(2, 2), p.z());
+    std::fprintf(ft.get(), "%.6f\n", e.t.to_double());
+  }
+}
+
+Trajectory read_trajectory_tum(const std::string& path) {
+  TextFile file(path);
+  Trajectory traj;
+  traj.source = path;
+  std::optional<Eigen::Vector3d> origin;
+  std::string line;
+  std::vector<std::string_view> f;
+  std::vector<int> lines;
+  Eigen::Matrix3d R_ecef_enu0 = Eigen::Matrix3d::Identity();
+  bool any_line = false;
+  while (file.getline(line)) {
+    any_line = true;
+    const int ln = file.line_number();
+    const std::string_view s = trim(line);
+    if (s.empty()) continue;
+    if (s.front() == '#') {
+      const size_t k = s.find("origin_ecef");
+      if (k != std::string_view::npos) {
+        split_fields(s.substr(k + 11), ' ', f);
+        double x, y, z;
+        if (f.size() < 3 || !parse_number(f[0], x) || !parse_number(f[1], y) || !parse_number(f[2], z))
+          throw ParseError(path, ln, "malformed 'origin_ecef X Y Z' comment");
+        origin = Eigen::Vector3d(x, y, z);
+        const Geodetic g0 = geodetic_from_ecef(*origin);
+        R_ecef_enu0 = R_enu_ecef(g0.lat, g0.lon).transpose();
+      }
+      continue;
+    }
+    if (!origin)
+      throw ParseError(path, ln, "TUM file without a '# origin_ecef X Y Z' comment before the first pose: its ENU frame cannot be placed on the Earth");
+    split_fields(s, ' ', f);
+    if (f.size() != 8) throw ParseError(path, ln, "expected 8 fields 't tx ty tz qx qy qz qw', got " + std::to_string(f.size()));
+    double v[8];
+    for (int i = 0; i < 8; ++i)
+      if (!parse_number(f[i], v[i])) throw ParseError(path, ln, "field " + std::to_string(i + 1) + " is not a number: '" + std::string(f[i]) + "'");
+    TrajectoryEpoch e;
+    const double whole = std::floor(v[0]);
+    e.t = GpsTime::from_seconds(static_cast<int64_t>(whole), v[0] - whole);
+    e.p_ecef = *origin + R_ecef_enu0 * Eigen::Vector3d(v[1], v[2], v[3]);
+    Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);
+    if (std::abs(q.norm() - 1.0) > 1e-3) throw ParseError(path, ln, "quaternion is not unit length");
+    const Geodetic g = geodetic_from_ecef(e.p_ecef);
+    const Eigen::Matrix3d R_ned_b = R_ned_ecef(g.lat, g.lon) * R_ecef_enu0 * q.normalized().toRotationMatrix();
+    e.attitude = euler_from_R_n_b(R_ned_b);
+    traj.epochs.push_back(e);
+    lines.push_back(ln);
+  }
+  if (!any_line || traj.epochs.empty()) throw ParseError(path, file.line_number(), "empty file: no poses");
+  check_time_order(traj, lines);
+  return traj;
+}
+
+}  // namespace gilnav

@@ -1,0 +1,189 @@
+#include <gtest/gtest.h>
+
+#include "gilnav/core/error.hpp"
+#include "gilnav/core/frames.hpp"
+#include "gilnav/io/trajectory.hpp"
+#include "test_util.hpp"
+
+using namespace gilnav;
+using namespace gilnav::test;
+
+namespace {
+
+Trajectory circle(int n) {
+  Trajectory t;
+  const Geodetic g0{22.3 * kDegToRad, 114.17 * kDegToRad, 5.0};
+  const Eigen::Vector3d o = ecef_from_geodetic(g0);
+  const Eigen::Matrix3d R_ecef_enu = R_enu_ecef(g0.lat, g0.lon).transpose();
+  for (int i = 0; i < n; ++i) {
+    const double a = 0.01 * i, r = 200.0;
+    TrajectoryEpoch e;
+    e.t = GpsTime::from_week_tow(2158, 95593.0 + i * 0.5);
+    e.p_ecef = o + R_ecef_enu * Eigen::Vector3d(r * std::cos(a), r * std::sin(a), 0.1 * i);
+    e.v_ecef = R_ecef_enu * Eigen::Vector3d(-r * std::sin(a) * 0.02, r * std::cos(a) * 0.02, 0.2);
+    e.attitude = Euler{0.01, -0.02, std::fmod(1.0 + a, 2 * kPi)};
+    e.sd_enu = Eigen::Vector3d(0.1, 0.2, 0.3);
+    e.status = SolutionStatus::Ppp;
+    e.num_sats = 12;
+    t.epochs.push_back(e);
+  }
+  return t;
+}
+
+std::string error_reading(const std::string& path) {
+  try {
+    read_trajectory(path);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(TrajectoryIo, CsvRoundTrip) {
+  const auto d = temp_dir("csv");
+  const Trajectory t = circle(50);
+  const std::string p = (d / "trajectory.csv").string();
+  write_trajectory_csv(p, t);
+  const std::string text = read_file(p);
+  EXPECT_EQ(text.rfind("week,tow,x_ecef,y_ecef,z_ecef,lat_deg,lon_deg,h_m,vx_ecef,vy_ecef,vz_ecef,roll_deg,pitch_deg,heading_deg,sd_e,sd_n,sd_u,status,num_sats\n", 0), 0u);
+  const Trajectory b = read_trajectory(p);
+  ASSERT_EQ(b.epochs.size(), t.epochs.size());
+  for (size_t i = 0; i < t.epochs.size(); ++i) {
+    EXPECT_NEAR(b.epochs[i].t - t.epochs[i].t, 0.0, 1e-6);
+    EXPECT_LT((b.epochs[i].p_ecef - t.epochs[i].p_ecef).norm(), 1e-4);
+    EXPECT_LT((*b.epochs[i].v_ecef - *t.epochs[i].v_ecef).norm(), 1e-4);
+    EXPECT_NEAR(b.epochs[i].attitude->heading, t.epochs[i].attitude->heading, 1e-6);
+    EXPECT_NEAR(b.epochs[i].sd_enu->z(), 0.3, 1e-9);
+    EXPECT_EQ(b.epochs[i].status, SolutionStatus::Ppp);
+    EXPECT_EQ(b.epochs[i].num_sats, 12);
+  }
+}
+
+TEST(TrajectoryIo, TumRoundTripKeepsPoseAndWritesOrigin) {
+  const auto d = temp_dir("tum");
+  const Trajectory t = circle(30);
+  const std::string p = (d / "trajectory.tum").string();
+  write_trajectory_tum(p, t);
+  EXPECT_NE(read_file(p).find("# origin_ecef"), std::string::npos);
+  const Trajectory b = read_trajectory(p);
+  ASSERT_EQ(b.epochs.size(), t.epochs.size());
+  for (size_t i = 0; i < t.epochs.size(); ++i) {
+    EXPECT_LT((b.epochs[i].p_ecef - t.epochs[i].p_ecef).norm(), 2e-4);
+    EXPECT_NEAR(b.epochs[i].attitude->roll, t.epochs[i].attitude->roll, 1e-7);
+    EXPECT_NEAR(b.epochs[i].attitude->pitch, t.epochs[i].attitude->pitch, 1e-7);
+    EXPECT_NEAR(b.epochs[i].attitude->heading, t.epochs[i].attitude->heading, 1e-7);
+  }
+  // Absolute GPST seconds: week 2158 * 604800 + tow.
+  EXPECT_NEAR(b.epochs[0].t.to_double(), 2158.0 * 604800 + 95593.0, 1e-6);
+  // First pose at the origin with identity-like position.
+  const std::string kitti = (d / "kitti.txt").string(), times = (d / "times.txt").string();
+  write_trajectory_kitti(kitti, times, t);
+  const std::string k = read_file(kitti);
+  EXPECT_EQ(std::count(k.begin(), k.end(), '\n'), 30);
+  // Heading 1 rad in NED -> body x in ENU = (sin h, cos h, 0): first row/col of R.
+  std::istringstream ks(k);
+  double m[12];
+  for (double& v : m) ks >> v;
+  EXPECT_NEAR(m[0], std::sin(1.0) * std::cos(-0.02), 1e-3);
+  EXPECT_NEAR(m[4], std::cos(1.0) * std::cos(-0.02), 1e-3);
+  EXPECT_NEAR(m[3], 0.0, 1e-4);
+}
+
+TEST(TrajectoryIo, TumWithoutOriginIsRejected) {
+  const auto d = temp_dir("tum_noorigin");
+  const std::string p = write_file(d / "x.tum", "# TUM\n1.0 0 0 0 0 0 0 1\n");
+  EXPECT_NE(error_reading(p).find("origin_ecef"), std::string::npos);
+}
+
+TEST(TrajectoryIo, RtklibPosXyzAndLlh) {
+  const auto d = temp_dir("pos");
+  const std::string xyz = write_file(d / "a.pos",
+                                     "% program   : RTKLIB ver.2.4.3\n"
+                                     "%  GPST              x-ecef(m)      y-ecef(m)      z-ecef(m)   Q  ns   sdx(m)   sdy(m)   sdz(m)  sdxy(m)  sdyz(m)  sdzx(m) age(s)  ratio\n"
+                                     "2111 345600.000   3582105.1420    532590.2571   5232754.6545   6  16   1.4902   0.9221   2.1591  -0.2416   0.4744   1.1063   0.00    0.0\n"
+                                     "2111 345630.000   3582105.1052    532590.2380   5232754.7387   6  16   1.0658   0.6499   1.4572  -0.1514   0.3179   0.8046   0.00    0.0\n");
+  const Trajectory a = read_trajectory(xyz);
+  ASSERT_EQ(a.epochs.size(), 2u);
+  EXPECT_EQ(a.epochs[1].t, GpsTime::from_week_tow(2111, 345630.0));
+  EXPECT_DOUBLE_EQ(a.epochs[0].p_ecef.x(), 3582105.1420);
+  EXPECT_EQ(a.epochs[0].status, SolutionStatus::Ppp);
+  EXPECT_EQ(a.epochs[0].num_sats, 16);
+  ASSERT_TRUE(a.epochs[0].sd_enu.has_value());
+  // Total variance is invariant under rotation.
+  EXPECT_NEAR(a.epochs[0].sd_enu->squaredNorm(), 1.4902 * 1.4902 + 0.9221 * 0.9221 + 2.1591 * 2.1591, 1e-6);
+
+  const std::string llh = write_file(d / "b.pos",
+                                     "%  GPST                  latitude(deg) longitude(deg)  height(m)   Q  ns   sdn(m)   sde(m)   sdu(m)  sdne(m)  sdeu(m)  sdun(m) age(s)  ratio\n"
+                                     "2020/06/25 00:00:30.000   55.485300000    8.457700000    60.0000   5   9   0.5000   0.4000   1.2000   0.0000   0.0000   0.0000   0.00    0.0\n");
+  const Trajectory b = read_trajectory(llh);
+  ASSERT_EQ(b.epochs.size(), 1u);
+  EXPECT_EQ(b.epochs[0].t, GpsTime::from_week_tow(2111, 345630.0));
+  const Geodetic g = geodetic_from_ecef(b.epochs[0].p_ecef);
+  EXPECT_NEAR(g.lat * kRadToDeg, 55.4853, 1e-9);
+  EXPECT_NEAR(g.h, 60.0, 1e-6);
+  EXPECT_NEAR(b.epochs[0].sd_enu->x(), 0.4, 1e-12);  // sde
+  EXPECT_NEAR(b.epochs[0].sd_enu->y(), 0.5, 1e-12);  // sdn
+  // UTC time system: 18 s are added.
+  const std::string utc = write_file(d / "c.pos",
+                                     "%  UTC                   latitude(deg) longitude(deg)  height(m)   Q  ns\n"
+                                     "2020/06/25 00:00:12.000   55.485300000    8.457700000    60.0000   5   9\n");
+  EXPECT_EQ(read_trajectory(utc).epochs[0].t, GpsTime::from_week_tow(2111, 345630.0));
+}
+
+TEST(TrajectoryIo, BadInputNamesFileAndLine) {
+  const auto d = temp_dir("bad");
+  const std::string hdr = "week,tow,x_ecef,y_ecef,z_ecef,status,num_sats\n";
+  const std::string malformed = write_file(d / "m.csv", hdr + "2111,1.0,1,2,3,6,9\n2111,2.0,1,abc,3,6,9\n");
+  std::string msg = error_reading(malformed);
+  EXPECT_NE(msg.find("m.csv:3"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("y_ecef"), std::string::npos) << msg;
+  const std::string short_line = write_file(d / "s.csv", hdr + "2111,1.0,1,2\n");
+  EXPECT_NE(error_reading(short_line).find("s.csv:2"), std::string::npos);
+  const std::string empty = write_file(d / "e.csv", "");
+  EXPECT_NE(error_reading(empty).find("empty file"), std::string::npos);
+  const std::string header_only = write_file(d / "h.csv", hdr);
+  EXPECT_NE(error_reading(header_only).find("no epochs"), std::string::npos);
+  const std::string back = write_file(d / "b.csv", hdr + "2111,10.0,1,2,3,6,9\n2111,11.0,1,2,3,6,9\n2111,9.5,1,2,3,6,9\n");
+  msg = error_reading(back);
+  EXPECT_NE(msg.find("b.csv:4"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("backwards"), std::string::npos) << msg;
+  const std::string dup = write_file(d / "d.csv", hdr + "2111,10.0,1,2,3,6,9\n2111,10.0,1,2,3,6,9\n");
+  EXPECT_NE(error_reading(dup).find("duplicate"), std::string::npos);
+  const std::string nan = write_file(d / "n.csv", hdr + "2111,10.0,nan,2,3,6,9\n");
+  EXPECT_NE(error_reading(nan).find("n.csv:2"), std::string::npos);
+  const std::string garbage = write_file(d / "g.txt", "hello world\n");
+  EXPECT_NE(error_reading(garbage).find("g.txt:1"), std::string::npos);
+  EXPECT_NE(error_reading((d / "missing.csv").string()).find("cannot open"), std::string::npos);
+  const std::string bad_pos = write_file(d / "p.pos", "%  GPST x-ecef(m)\n2111 345600.000 1 2 3 6 16\n2111 xx 1 2 3 6 16\n");
+  EXPECT_NE(error_reading(bad_pos).find("p.pos:3"), std::string::npos);
+}
+
+TEST(TrajectoryIo, UrbanNavTruthVelocityAndHeadingAgreeWithMotion) {
+  const std::string p = shared_data("urbannav-tst-2021-05-17/ground_truth/UrbanNav_TST_GT_raw.txt");
+  if (!std::filesystem::exists(p)) GTEST_SKIP() << "shared data absent: " << p;
+  const Trajectory t = read_trajectory(p);
+  ASSERT_EQ(t.epochs.size(), 787u);
+  EXPECT_EQ(t.epochs.front().t, GpsTime::from_week_tow(2158, 95593.0));
+  const Geodetic g = geodetic_from_ecef(t.epochs.front().p_ecef);
+  EXPECT_NEAR(g.lat * kRadToDeg, 22.0 + 18.0 / 60 + 4.31949 / 3600, 1e-9);
+  EXPECT_NEAR(g.lon * kRadToDeg, 114.0 + 10.0 / 60 + 44.60559 / 3600, 1e-9);
+  // Where the car moves: central-difference velocity vs the converted body velocity, and the heading
+  // vs the direction of travel.
+  int moving = 0;
+  double sq = 0.0, hsq = 0.0;
+  for (size_t i = 1; i + 1 < t.epochs.size(); ++i) {
+    const Eigen::Vector3d v_fd = (t.epochs[i + 1].p_ecef - t.epochs[i - 1].p_ecef) / (t.epochs[i + 1].t - t.epochs[i - 1].t);
+    if (v_fd.norm() < 5.0) continue;
+    ++moving;
+    sq += (*t.epochs[i].v_ecef - v_fd).squaredNorm();
+    const Geodetic gi = geodetic_from_ecef(t.epochs[i].p_ecef);
+    const Eigen::Vector3d v_enu = R_enu_ecef(gi.lat, gi.lon) * v_fd;
+    const double course = std::atan2(v_enu.x(), v_enu.y());
+    hsq += std::pow(wrap_pi(course - t.epochs[i].attitude->heading), 2);
+  }
+  ASSERT_GT(moving, 100);
+  EXPECT_LT(std::sqrt(sq / moving), 0.5);                  // m/s
+  EXPECT_LT(std::sqrt(hsq / moving) * kRadToDeg, 5.0);     // deg
+}

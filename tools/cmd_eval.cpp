@@ -1,0 +1,110 @@
+// gilnav eval: score an estimated trajectory against a truth trajectory or a static point.
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+
+#include "commands.hpp"
+#include "gilnav/core/config.hpp"
+#include "gilnav/core/error.hpp"
+#include "gilnav/eval/evaluation.hpp"
+#include "gilnav/io/text_fields.hpp"
+#include "gilnav/pipeline/run_config.hpp"
+
+namespace gilnav::cli {
+namespace {
+
+struct EvalArgs {
+  std::string truth, truth_xyz, est, truth_format = "auto", est_format = "auto";
+  std::string from, to, config, errors_out;
+  std::vector<std::string> sets;
+  double skip_s = -1.0, tolerance_s = -1.0;
+  bool json = false;
+};
+
+Eigen::Vector3d parse_xyz(const std::string& s) {
+  std::vector<std::string_view> f;
+  split_fields(s, ',', f);
+  Eigen::Vector3d p;
+  if (f.size() != 3 || !parse_number(f[0], p.x()) || !parse_number(f[1], p.y()) || !parse_number(f[2], p.z()))
+    throw Error("--truth-xyz: expected X,Y,Z in metres (ECEF), got '" + s + "'");
+  return p;
+}
+
+// "TOW" (in the week nearest to the reference data) or "WEEK:TOW".
+GpsTime parse_time(const std::string& s, const std::string& flag, const GpsTime& ref) {
+  const size_t colon = s.find(':');
+  double tow = 0.0;
+  if (colon != std::string::npos) {
+    int week = 0;
+    if (!parse_int(std::string_view(s).substr(0, colon), week) || !parse_number(std::string_view(s).substr(colon + 1), tow))
+      throw Error(flag + ": expected TOW or WEEK:TOW, got '" + s + "'");
+    return GpsTime::from_week_tow(week, tow);
+  }
+  if (!parse_number(s, tow) || tow < 0.0 || tow >= kSecondsPerWeek) throw Error(flag + ": expected a time of week in [0, 604800), got '" + s + "'");
+  GpsTime best;
+  double best_d = 1e300;
+  for (int w = ref.week() - 1; w <= ref.week() + 1; ++w) {
+    const GpsTime c = GpsTime::from_week_tow(w, tow);
+    if (std::abs(c - ref) < best_d) best_d = std::abs(c - ref), best = c;
+  }
+  return best;
+}
+
+int run_eval(const EvalArgs& a) {
+  Config cfg = a.config.empty() ? Config() : Config::from_file(a.config);
+  for (const auto& s : a.sets) cfg.set_override(s);
+  RunConfig rc = RunConfig::load(cfg);
+  EvalOptions opt = rc.eval;
+  if (a.skip_s >= 0.0) opt.skip_s = a.skip_s;
+  if (a.tolerance_s > 0.0) opt.time_tolerance_s = a.tolerance_s;
+
+  const Trajectory est = read_trajectory(a.est, parse_trajectory_format(a.est_format));
+  Truth truth;
+  if (!a.truth_xyz.empty()) {
+    truth.static_p_ecef = parse_xyz(a.truth_xyz);
+    truth.name = "static point " + a.truth_xyz;
+  } else {
+    truth.trajectory = read_trajectory(a.truth, parse_trajectory_format(a.truth_format));
+    truth.name = a.truth;
+  }
+  const GpsTime ref = truth.trajectory ? truth.trajectory->epochs.front().t : est.epochs.front().t;
+  if (!a.from.empty()) opt.from = parse_time(a.from, "--from", ref);
+  if (!a.to.empty()) opt.to = parse_time(a.to, "--to", ref);
+
+  const EvalResult r = evaluate(truth, est, opt);
+  if (!a.errors_out.empty()) write_eval_errors_csv(a.errors_out, r);
+  if (a.json)
+    std::printf("%s\n", format_eval_json(r).c_str());
+  else
+    std::fputs(format_eval_table(r, truth.name, a.est).c_str(), stdout);
+  return 0;
+}
+
+}  // namespace
+
+Action add_eval_command(CLI::App& app) {
+  auto a = std::make_shared<EvalArgs>();
+  auto* cmd = app.add_subcommand("eval", "Score an estimated trajectory against a truth (ENU errors, availability, convergence)");
+  auto* t = cmd->add_option("--truth", a->truth, "Truth trajectory (gilnav CSV, TUM with origin, RTKLIB .pos, UrbanNav SPAN truth)");
+  auto* x = cmd->add_option("--truth-xyz", a->truth_xyz, "Static truth point X,Y,Z (ECEF, m)");
+  t->excludes(x);
+  cmd->add_option("--est", a->est, "Estimated trajectory")->required();
+  cmd->add_option("--truth-format", a->truth_format, "auto|csv|tum|pos|urbannav")->capture_default_str();
+  cmd->add_option("--est-format", a->est_format, "auto|csv|tum|pos|urbannav")->capture_default_str();
+  cmd->add_flag("--json", a->json, "Print one JSON object instead of the table");
+  cmd->add_option("--from", a->from, "Window start, GPST time of week [s] or WEEK:TOW (inclusive)");
+  cmd->add_option("--to", a->to, "Window end, GPST time of week [s] or WEEK:TOW (inclusive)");
+  cmd->add_option("--skip", a->skip_s, "Seconds after the window start left out of the accuracy figures (convergence still counts from the start)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--tolerance", a->tolerance_s, "Time association tolerance [s] (default eval.time_tolerance_s = 0.005)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--errors-out", a->errors_out, "Write the per-epoch ENU errors to this CSV");
+  cmd->add_option("--config", a->config, "YAML configuration (eval.* keys)");
+  cmd->add_option("--set", a->sets, "Override a configuration key: --set eval.skip_s=1800");
+  return [a]() {
+    if (a->truth.empty() && a->truth_xyz.empty()) throw Error("give --truth FILE or --truth-xyz X,Y,Z");
+    return run_eval(*a);
+  };
+}
+
+}  // namespace gilnav::cli
