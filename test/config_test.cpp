@@ -97,3 +97,12 @@ TEST(Config, EffectiveConfigurationListsDefaults) {
   const RunConfig rc = RunConfig::load(again);
   EXPECT_DOUBLE_EQ(rc.eval.skip_s, 60.0);
 }
+
+TEST(Config, ShippedDefaultFileDocumentsEveryKeyWithItsDefault) {
+  Config defaults;
+  RunConfig::load(defaults);
+  Config file = Config::from_file(std::string(GILNAV_SOURCE_DIR) + "/config/default.yaml");
+  for (const auto& k : defaults.effective_keys()) EXPECT_TRUE(file.has(k)) << "config/default.yaml lacks " << k;
+  RunConfig::load(file);
+  EXPECT_EQ(file.effective_yaml(), defaults.effective_yaml());
+}

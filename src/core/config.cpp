@@ -278,6 +278,12 @@ void Config::require_all_used() const {
   throw ConfigError(v.where, unused.front(), "unknown key (unknown: " + all + ")");
 }
 
+std::vector<std::string> Config::effective_keys() const {
+  std::vector<std::string> r;
+  for (const auto& kv : effective_) r.push_back(kv.first);
+  return r;
+}
+
 std::string Config::effective_yaml() const {
   // Nested YAML from the sorted dotted keys.
   std::ostringstream o;

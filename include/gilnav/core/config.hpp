@@ -47,6 +47,7 @@ class Config {
 
   // Everything the modules read, defaults included, as YAML (for the run folder and `gilnav config`).
   std::string effective_yaml() const;
+  std::vector<std::string> effective_keys() const;
 
  private:
   struct Value {

@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# The main job on a fresh Debian machine: set up, build, and run the best thing gilnav does today.
+# For now: score the bundled example trajectory with `gilnav eval`, then (where ../shared/data and
+# RTKLIB are present) reproduce the RTKLIB PPP baseline table of the ESBC station data.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup.sh
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build build -j"$(nproc)"
+GILNAV=build/bin/gilnav
+OUT=out/demo
+mkdir -p "$OUT"
+
+echo
+echo "== gilnav eval: bundled example (10 min drive, estimate with a converging error and a 30 s outage)"
+$GILNAV eval --truth test/data/example/truth.csv --est test/data/example/estimate.csv --errors-out "$OUT/example_errors.csv"
+if /usr/bin/python3 -c "import matplotlib" 2>/dev/null; then
+  /usr/bin/python3 scripts/plot_errors.py --gilnav "$GILNAV" --truth test/data/example/truth.csv \
+    --est test/data/example/estimate.csv --out "$OUT/example_errors.png"
+fi
+
+ESBC=../shared/data/esbc-2020-177
+if [ -d "$ESBC" ] && command -v rnx2rtkp >/dev/null; then
+  echo
+  echo "== RTKLIB PPP-kinematic G+E on ESBC (2020-06-25), scored 00:30-23:45 by gilnav eval"
+  W="$OUT/esbc"
+  mkdir -p "$W"/{obs,nav,products,rtklib}
+  zcat "$ESBC/obs/ESBC00DNK_R_20201770000_01D_30S_MO.rnx.gz" > "$W/obs/o.rnx"
+  zcat "$ESBC/nav/ESBC00DNK_R_20201770000_01D_MN.rnx.gz" > "$W/nav/n.rnx"
+  for f in "$ESBC"/products/*.gz; do zcat "$f" > "$W/products/$(basename "$f" .gz)"; done
+  cp "$ESBC"/products/*.atx "$ESBC"/products/*.pcv "$ESBC"/products/*.DCB "$W/products/"
+  cp "$ESBC/rtklib/rtklib_ppp.conf" "$W/rtklib/"
+  (cd "$W/rtklib" && rnx2rtkp -k rtklib_ppp.conf -o ../rtklib_ppp_kin.pos ../obs/o.rnx ../nav/n.rnx \
+    ../products/GRG0MGXFIN_20201760000_01D_15M_ORB.SP3 ../products/GRG0MGXFIN_20201770000_01D_15M_ORB.SP3 \
+    ../products/GRG0MGXFIN_20201770000_01D_30S_CLK.CLK 2>/dev/null)
+  $GILNAV eval --truth-xyz 3582104.7655,532590.1789,5232755.1393 --est "$W/rtklib_ppp_kin.pos" --to 431100 --skip 1800
+  rm -rf "$W"/{obs,nav,products}
+  echo "(RTKLIB's own table in $ESBC/SOURCE.md: RMS E/N/U 0.012 / 0.011 / 0.026 m, H<0.2 m 6.5 min, H<0.1 m 23.5 min)"
+fi
+echo
+echo "demo outputs in $OUT/"
