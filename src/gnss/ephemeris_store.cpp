@@ -1,0 +1,114 @@
+// Ephemeris selection: nearest record in time within the system's validity.
+#include <algorithm>
+#include <cmath>
+
+#include "gilnav/gnss/ephemeris.hpp"
+
+namespace gilnav {
+
+bool is_healthy(const KeplerEphemeris& eph) {
+  if (eph.sat.system == GnssSystem::Galileo) {
+    // Health bits: E1-B DVS/HS 0-2, E5a DVS/HS 3-5, E5b DVS/HS 6-8; judge the record's own signals.
+    switch (eph.message) {
+      case NavMessage::INAV: return (eph.health & 0x1C7) == 0;
+      case NavMessage::FNAV: return (eph.health & 0x038) == 0;
+      default: return eph.health == 0;
+    }
+  }
+  return eph.health == 0;
+}
+
+bool is_healthy(const GlonassEphemeris& eph) { return eph.health == 0; }
+
+void EphemerisStore::add(const KeplerEphemeris& eph) { kepler_[eph.sat].push_back(eph); }
+void EphemerisStore::add(const GlonassEphemeris& eph) { glonass_[eph.sat].push_back(eph); }
+
+void EphemerisStore::add(const RinexNavData& nav) {
+  for (const KeplerEphemeris& e : nav.kepler) add(e);
+  for (const GlonassEphemeris& g : nav.glonass) add(g);
+}
+
+double EphemerisStore::max_age_s(GnssSystem s) const {
+  switch (s) {
+    case GnssSystem::GPS: return options_.max_age_gps_s;
+    case GnssSystem::QZSS: return options_.max_age_qzss_s;
+    case GnssSystem::Galileo: return options_.max_age_galileo_s;
+    case GnssSystem::BeiDou: return options_.max_age_beidou_s;
+    case GnssSystem::GLONASS: return options_.max_age_glonass_s;
+    default: return 0.0;
+  }
+}
+
+const KeplerEphemeris* EphemerisStore::select_kepler(const SatId& sat, const GpsTime& t) const {
+  const auto it = kepler_.find(sat);
+  if (it == kepler_.end()) return nullptr;
+  const KeplerEphemeris* best = nullptr;
+  bool best_preferred = false;
+  double best_age = 0.0;
+  for (const KeplerEphemeris& e : it->second) {
+    if (!options_.allow_unhealthy && !is_healthy(e)) continue;
+    double max_age = max_age_s(sat.system);
+    if (sat.system == GnssSystem::GPS && e.fit_interval_h > 4.0) max_age = std::max(max_age, e.fit_interval_h * 1800.0);
+    const double age = std::fabs(t - e.toe);
+    if (age > max_age) continue;
+    if (sat.system == GnssSystem::Galileo && e.toe - t > options_.galileo_max_before_toe_s) continue;
+    bool preferred = true;
+    if (sat.system == GnssSystem::Galileo) {
+      const GalileoPreference p = options_.galileo;
+      const bool inav = e.message == NavMessage::INAV, fnav = e.message == NavMessage::FNAV;
+      if ((p == GalileoPreference::InavOnly && !inav) || (p == GalileoPreference::FnavOnly && !fnav)) continue;
+      preferred = p == GalileoPreference::PreferFnav ? fnav : inav || p == GalileoPreference::FnavOnly;
+    }
+    if (!best || (preferred && !best_preferred) || (preferred == best_preferred && age < best_age)) {
+      best = &e;
+      best_preferred = preferred;
+      best_age = age;
+    }
+  }
+  return best;
+}
+
+const GlonassEphemeris* EphemerisStore::select_glonass(const SatId& sat, const GpsTime& t) const {
+  const auto it = glonass_.find(sat);
+  if (it == glonass_.end()) return nullptr;
+  const GlonassEphemeris* best = nullptr;
+  double best_age = 0.0;
+  for (const GlonassEphemeris& g : it->second) {
+    if (!options_.allow_unhealthy && !is_healthy(g)) continue;
+    const double age = std::fabs(t - g.toe);
+    if (age > options_.max_age_glonass_s) continue;
+    if (!best || age < best_age) {
+      best = &g;
+      best_age = age;
+    }
+  }
+  return best;
+}
+
+std::optional<BroadcastState> EphemerisStore::state(const SatId& sat, const GpsTime& t) const {
+  if (sat.system == GnssSystem::GLONASS) {
+    const GlonassEphemeris* g = select_glonass(sat, t);
+    if (!g) return std::nullopt;
+    return glonass_state(*g, t);
+  }
+  const KeplerEphemeris* e = select_kepler(sat, t);
+  if (!e) return std::nullopt;
+  return kepler_state(*e, t);
+}
+
+std::vector<SatId> EphemerisStore::satellites() const {
+  std::vector<SatId> out;
+  for (const auto& kv : kepler_) out.push_back(kv.first);
+  for (const auto& kv : glonass_) out.push_back(kv.first);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+size_t EphemerisStore::size() const {
+  size_t n = 0;
+  for (const auto& kv : kepler_) n += kv.second.size();
+  for (const auto& kv : glonass_) n += kv.second.size();
+  return n;
+}
+
+}  // namespace gilnav
