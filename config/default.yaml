@@ -1,13 +1,90 @@
-# gilnav configuration: every key the modules read, with its default and unit.
-# Unknown keys are errors (they name the key and the line). Override any key on the command line with
-# --set section.key=value (the command line wins). `gilnav config --config FILE` prints the effective
-# configuration with every default filled in.
-
-output:
-  # Trajectory files written next to trajectory.csv (which is always written): tum, kitti.
-  trajectory_formats: [tum]
-
+# gilnav configuration: every key the modules read, with its default. Units are in the key names
+# (_s seconds, _m metres, _deg degrees, _per_sqrt_s / _per_sqrt_h random-walk densities) and are
+# converted once on load. Unknown keys are errors (they name the key and the line). Override any key
+# on the command line with --set section.key=value (the command line wins).
+# `gilnav config --config FILE` prints the effective configuration with every default filled in.
+# Regenerate the body with: build/bin/gilnav config
 eval:
-  time_tolerance_s: 0.005        # [s] |t_est - t_truth| for two epochs to be associated (no interpolation)
-  skip_s: 0                      # [s] after the window start, left out of the accuracy figures
-  convergence_thresholds_m: [0.2, 0.1]   # [m] horizontal-error thresholds for the convergence times
+  convergence_thresholds_m: [0.2, 0.1]
+  skip_s: 0
+  time_tolerance_s: 0.005
+input:
+  clk: []
+  code_biases: []
+  nav: []
+  obs: ""
+  receiver_antenna: ""
+  satellite_antex: ""
+  sp3: []
+output:
+  trajectory_formats: [tum]
+ppp:
+  ambiguity_sigma_m: 30
+  clock_sigma_m: 300000
+  code_sigma_m: 0.3
+  elevation_mask_deg: 10
+  estimate_gradients: true
+  exclude_eclipsing: true
+  exclude_sats: []
+  gate_probability: 0.9999
+  gradient_initial_sigma_m: 0.003
+  gradient_noise_m_per_sqrt_h: 0.0003
+  initial_position_sigma_m: 30
+  iono_free_noise_factor: 3
+  kinematic_position_noise_m_per_sqrt_s: 10
+  mapping_function: gmf
+  max_gap_s: 120
+  phase_sigma_m: 0.003
+  receiver_antenna: true
+  satellite_antenna: true
+  shapiro: true
+  solid_tide: true
+  systems: [G, E]
+  wind_up: true
+  zwd_initial_sigma_m: 0.3
+  zwd_noise_m_per_sqrt_h: 0.006
+run:
+  end_tow: -1
+  end_week: -1
+  interval_s: 0
+  mode: spp
+  start_tow: -1
+  start_week: -1
+signals:
+  C:
+    band1_codes: [C2I, C2X, C2Q]
+    band1_phases: [L2I, L2X, L2Q]
+    band2_codes: [C6I, C6X, C6Q]
+    band2_phases: [L6I, L6X, L6Q]
+  E:
+    band1_codes: [C1C, C1X, C1B]
+    band1_phases: [L1C, L1X, L1B]
+    band2_codes: [C5Q, C5X, C5I]
+    band2_phases: [L5Q, L5X, L5I]
+  G:
+    band1_codes: [C1W, C1C, C1P, C1X]
+    band1_phases: [L1C, L1W, L1P, L1X]
+    band2_codes: [C2W, C2P, C2L, C2X, C2S]
+    band2_phases: [L2W, L2P, L2L, L2X, L2S]
+  J:
+    band1_codes: [C1C, C1X]
+    band1_phases: [L1C, L1X]
+    band2_codes: [C2L, C2X, C2S]
+    band2_phases: [L2L, L2X, L2S]
+  R:
+    band1_codes: [C1P, C1C]
+    band1_phases: [L1P, L1C]
+    band2_codes: [C2P, C2C]
+    band2_phases: [L2P, L2C]
+spp:
+  code_sigma_m: 0.3
+  elevation_mask_deg: 10
+  exclude_sats: []
+  glonass_sigma_factor: 1.5
+  iono_model_error: 0.5
+  ionosphere: klobuchar
+  max_exclusions: 3
+  max_pdop: 30
+  raim_fde: true
+  raim_probability: 0.999
+  systems: [G, E]

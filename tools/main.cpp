@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   std::map<std::string, gilnav::cli::Action> actions;
   actions["eval"] = gilnav::cli::add_eval_command(app);
   actions["config"] = gilnav::cli::add_config_command(app);
+  actions["replay"] = gilnav::cli::add_replay_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

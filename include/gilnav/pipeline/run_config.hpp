@@ -2,10 +2,14 @@
 // error (Config::require_all_used), so a typo never passes silently.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "gilnav/eval/evaluation.hpp"
+#include "gilnav/filter/ppp_filter.hpp"
+#include "gilnav/filter/spp.hpp"
+#include "gilnav/gnss/signal_selection.hpp"
 
 namespace gilnav {
 
@@ -17,8 +21,37 @@ struct OutputOptions {
   void load(Config& cfg);  // key: output.trajectory_formats
 };
 
+// Input files. Relative paths are taken relative to the working directory (run from the repository
+// root for the shipped configurations, which read ../shared/data/...).
+struct InputOptions {
+  std::string obs;                       // RINEX observation file (plain, .gz, Hatanaka .crx[.gz])
+  std::vector<std::string> nav;          // RINEX navigation files
+  std::vector<std::string> sp3;          // precise orbits (several days joined)
+  std::vector<std::string> clk;          // RINEX clock files
+  std::string satellite_antex;           // ANTEX with satellite antennas
+  std::string receiver_antenna;          // ANTEX or NGS .pcv with the receiver antenna
+  std::vector<std::string> code_biases;  // CODE DCB or Bias-SINEX files
+  // Keys: input.obs, input.nav, input.sp3, input.clk, input.satellite_antex, input.receiver_antenna,
+  // input.code_biases
+  void load(Config& cfg);
+};
+
+// What to run and over which span.
+struct RunOptions {
+  std::string mode = "spp";  // spp | ppp_static | ppp_kinematic
+  std::optional<GpsTime> start, end;  // GPST; default: the whole file
+  double interval_s = 0.0;            // process every epoch whose time is a multiple (0: all)
+  // Keys: run.mode, run.start_week, run.start_tow, run.end_week, run.end_tow, run.interval_s
+  void load(Config& cfg);
+};
+
 struct RunConfig {
+  RunOptions run;
+  InputOptions input;
   OutputOptions output;
+  SignalPriorities signals;
+  SppOptions spp;
+  PppOptions ppp;
   EvalOptions eval;
 
   // Reads every module's section and rejects unknown keys. Throws ConfigError naming key and file:line.

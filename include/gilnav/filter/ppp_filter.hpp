@@ -1,0 +1,109 @@
+// Precise point positioning as an EKF with the block-structured state the GIL filter reuses:
+// position (static, or kinematic with a random-walk process noise), one receiver clock per system
+// (white noise: the inter-system biases are their differences), zenith wet delay (random walk) with
+// optional north/east gradients, one ionosphere-free ambiguity per satellite (added when a satellite
+// rises or slips, removed when it has set). Ionosphere-free code and phase updates are applied
+// sequentially (Joseph form), each gated by a chi-square innovation test; a rejected phase resets that
+// satellite's ambiguity. Push-style: feed() one observation epoch at a time.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "gilnav/core/chi_square.hpp"
+#include "gilnav/core/satellite.hpp"
+#include "gilnav/filter/ekf_state.hpp"
+#include "gilnav/gnss/ppp_model.hpp"
+#include "gilnav/gnss/signal_selection.hpp"
+#include "gilnav/io/trajectory.hpp"
+
+namespace gilnav {
+
+class Config;
+class SatelliteSource;
+class BiasSet;
+struct GnssProducts;
+struct RinexObsHeader;
+struct SppSolution;
+
+struct PppOptions {
+  std::vector<GnssSystem> systems{GnssSystem::GPS, GnssSystem::Galileo};
+  double elevation_mask_deg = 10.0;
+  double code_sigma_m = 0.3;      // per-frequency code sigma a: var = a^2 + a^2 / sin^2(el)
+  double phase_sigma_m = 0.003;   // per-frequency phase sigma, same form
+  double iono_free_noise_factor = 3.0;  // sigma of the IF combination relative to one frequency
+  double gate_probability = 0.9999;     // chi-square innovation test (1 dof) per observation
+  double initial_position_sigma_m = 30.0;
+  double kinematic_position_noise_m_per_sqrt_s = 10.0;  // random walk of the position (kinematic)
+  double clock_sigma_m = 3.0e5;                  // receiver clocks re-initialised every epoch
+  double zwd_initial_sigma_m = 0.3;
+  double zwd_noise_m_per_sqrt_h = 0.006;
+  bool estimate_gradients = true;
+  double gradient_initial_sigma_m = 0.003;
+  double gradient_noise_m_per_sqrt_h = 0.0003;
+  double ambiguity_sigma_m = 30.0;
+  double max_gap_s = 120.0;           // longer data gap of a satellite: its ambiguity restarts
+  bool exclude_eclipsing = true;      // satellites in shadow or in a yaw turn (attitude not nominal)
+  std::vector<std::string> exclude_sats;
+  PppModelOptions model;
+  // Keys: ppp.* of the same names (model: ppp.solid_tide, ppp.satellite_antenna, ppp.receiver_antenna,
+  // ppp.shapiro, ppp.wind_up, ppp.mapping_function).
+  void load(Config& cfg);
+};
+
+class PppFilter {
+ public:
+  PppFilter(const PppOptions& opt, const SignalPriorities& signals, const SatelliteSource& source, const GnssProducts& products,
+            const RinexObsHeader& header, bool static_mode);
+  ~PppFilter();
+
+  // One epoch; spp: a single-point solution of the same epoch (initialisation and clock priors), may
+  // be null. Returns the solution, or nullopt with last_failure() saying why.
+  std::optional<TrajectoryEpoch> feed(const ObsEpoch& epoch, const SppSolution* spp);
+
+  const std::string& last_failure() const { return last_failure_; }
+  const std::map<std::string, int>& last_used_per_system() const { return used_per_system_; }
+  const std::map<std::string, int>& rejections() const { return rejections_; }
+  const std::vector<std::string>& warnings() const { return warnings_; }
+  bool initialized() const { return initialized_; }
+  const EkfState& state() const { return state_; }
+
+ private:
+  struct SatTrack;
+  void initialize(const ObsEpoch& epoch, const SppSolution& spp);
+  void time_update(double dt, const SppSolution* spp);
+  void warn_once(const std::string& key, const std::string& text);
+
+  PppOptions opt_;
+  SignalPriorities signals_;
+  const SatelliteSource& source_;
+  const BiasSet* biases_;
+  PppModel model_;
+  bool static_mode_;
+  std::array<int, 100> glonass_fcn_{};
+  std::array<bool, 100> has_glonass_fcn_{};
+  ChiSquareGate gate_;
+  EkfState state_;
+  std::vector<SatTrack> tracks_;  // indexed by SatId::index()
+  std::vector<SatId> excluded_;
+
+  bool initialized_ = false;
+  GpsTime t_prev_;
+  Eigen::Vector3d p_ecef_ = Eigen::Vector3d::Zero();  // nominal marker position
+  std::array<double, kNumGnssSystems> clock_m_{};
+  double zwd_m_ = 0.0, grad_n_ = 0.0, grad_e_ = 0.0;
+
+  std::string last_failure_;
+  std::map<std::string, int> used_per_system_;
+  std::map<std::string, int> rejections_;
+  std::vector<std::string> warnings_;
+  std::map<std::string, bool> warned_;
+  ScalarMeasurement meas_;  // reused buffer
+};
+
+}  // namespace gilnav

@@ -1,0 +1,35 @@
+// Batch replay of a GNSS observation file through one estimator (SPP, PPP static, PPP kinematic):
+// reads the products, streams the observation epochs in time order, pushes each into the estimator,
+// and writes DIR/trajectory.csv (+ TUM/KITTI), DIR/summary.json and DIR/config_used.yaml.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+namespace gilnav {
+
+struct RunConfig;
+
+struct RunSummary {
+  std::string mode;
+  int epochs_read = 0;     // observation epochs in the span (data epochs)
+  int epochs_solved = 0;   // with a position written
+  int epochs_skipped = 0;  // outside the span / interval, events, duplicates, backwards
+  std::map<std::string, double> mean_sats_per_system;  // "G": mean satellites used per solved epoch
+  std::map<std::string, int> rejections;               // reason -> count (observations)
+  std::map<std::string, int> epoch_failures;           // reason -> count (epochs without a solution)
+  std::vector<std::string> warnings;                   // reader and product warnings (first 200)
+  int warnings_total = 0;
+  double wall_time_s = 0.0;
+  double read_time_s = 0.0;  // products + observation parsing share (measured separately)
+};
+
+// Throws Error for a run that cannot start (missing observation file, unreadable header, a mode whose
+// products are absent). Everything computed before a later failure is written.
+RunSummary run_gnss_replay(const RunConfig& cfg, const std::string& config_yaml, const std::string& out_dir);
+
+// Writes summary.json.
+void write_run_summary(const std::string& path, const RunSummary& s);
+
+}  // namespace gilnav

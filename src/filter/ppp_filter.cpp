@@ -1,0 +1,319 @@
+#include "gilnav/filter/ppp_filter.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "gilnav/core/error.hpp"
+#include "gilnav/core/frames.hpp"
+#include "gilnav/filter/spp.hpp"
+#include "gilnav/gnss/satellite_source.hpp"
+#include "gilnav/gnss/signals.hpp"
+#include "gilnav/io/antex.hpp"
+#include "gilnav/io/code_bias.hpp"
+#include "gilnav/io/rinex_obs.hpp"
+#include "gilnav/pipeline/gnss_products.hpp"
+
+namespace gilnav {
+namespace {
+
+// Block kinds of the PPP state.
+enum Kind : int { kPos = 0, kClock = 1, kZwd = 2, kGrad = 3, kAmb = 4 };
+constexpr int kCapacity = 3 + kNumGnssSystems + 1 + 2 + 90;
+
+std::string antex_freq(GnssSystem s, char band) { return std::string(1, system_letter(s)) + "0" + std::string(1, band); }
+
+struct Row {
+  SatId sat;
+  SatelliteState st;
+  PppModelOutput mo;
+  double code_if_m = 0.0, phase_if_m = 0.0;
+  double var_code = 0.0, var_phase = 0.0;
+  bool code_ok = true;
+};
+
+}  // namespace
+
+struct PppFilter::SatTrack {
+  bool active = false;  // has an ambiguity block
+  GpsTime last_seen;
+  double amb_m = 0.0;   // nominal ionosphere-free ambiguity [m]
+  double wind_up_cycles = 0.0;
+  bool have_wind_up = false;
+};
+
+PppFilter::PppFilter(const PppOptions& opt, const SignalPriorities& signals, const SatelliteSource& source,
+                     const GnssProducts& products, const RinexObsHeader& header, bool static_mode)
+    : opt_(opt),
+      signals_(signals),
+      source_(source),
+      biases_(products.biases.get()),
+      model_(opt.model, products.antennas.get(), header.antenna_type, header.antenna_delta_hen_m),
+      static_mode_(static_mode),
+      gate_(opt.gate_probability),
+      state_(kCapacity),
+      tracks_(kMaxSatIndex) {
+  for (int s = 1; s < 100; ++s) {
+    if (const auto k = header.glonass_fcn(s)) {
+      glonass_fcn_[static_cast<size_t>(s)] = *k;
+      has_glonass_fcn_[static_cast<size_t>(s)] = true;
+    }
+  }
+  for (const auto& s : opt_.exclude_sats)
+    if (auto id = SatId::parse(s)) excluded_.push_back(*id);
+  if (opt_.model.receiver_antenna && !model_.receiver_antenna())
+    warn_once("rcvant", "receiver antenna '" + header.antenna_type + "' has no calibration in the given antenna files; no receiver PCO/PCV applied");
+  meas_.h.reserve(16);
+}
+
+PppFilter::~PppFilter() = default;
+
+void PppFilter::warn_once(const std::string& key, const std::string& text) {
+  if (warned_[key]) return;
+  warned_[key] = true;
+  warnings_.push_back(text);
+}
+
+void PppFilter::initialize(const ObsEpoch& epoch, const SppSolution& spp) {
+  p_ecef_ = spp.p_ecef;
+  const double v0 = opt_.initial_position_sigma_m * opt_.initial_position_sigma_m;
+  state_.add_block({kPos, 0}, 3, Eigen::Matrix3d::Identity() * v0);
+  const Geodetic g = geodetic_from_ecef(p_ecef_);
+  zwd_m_ = a_priori_zenith_delays(g.lat, g.h).zwd_m;
+  state_.add_block({kZwd, 0}, opt_.zwd_initial_sigma_m * opt_.zwd_initial_sigma_m);
+  if (opt_.estimate_gradients)
+    state_.add_block({kGrad, 0}, 2, Eigen::Matrix2d::Identity() * opt_.gradient_initial_sigma_m * opt_.gradient_initial_sigma_m);
+  for (int s = 0; s < kNumGnssSystems; ++s) clock_m_[static_cast<size_t>(s)] = spp.has_clock[static_cast<size_t>(s)] ? spp.clock_m[static_cast<size_t>(s)] : 0.0;
+  t_prev_ = epoch.time;
+  initialized_ = true;
+}
+
+void PppFilter::time_update(double dt, const SppSolution* spp) {
+  if (!static_mode_) {
+    const double q = opt_.kinematic_position_noise_m_per_sqrt_s;
+    state_.add_process_noise(state_.column({kPos, 0}), 3, q * q * dt);
+  }
+  const double qz = opt_.zwd_noise_m_per_sqrt_h / 60.0;
+  state_.add_process_noise(state_.column({kZwd, 0}), 1, qz * qz * dt);
+  if (opt_.estimate_gradients) {
+    const double qg = opt_.gradient_noise_m_per_sqrt_h / 60.0;
+    state_.add_process_noise(state_.column({kGrad, 0}), 2, qg * qg * dt);
+  }
+  // Receiver clocks: white noise, re-initialised from the SPP clock of the epoch when there is one.
+  for (const auto& b : std::vector<StateBlock>(state_.blocks())) {
+    if (b.key.kind != kClock) continue;
+    const size_t s = static_cast<size_t>(b.key.index);
+    if (spp && spp->has_clock[s]) clock_m_[s] = spp->clock_m[s];
+    state_.reset_block(b.key, opt_.clock_sigma_m * opt_.clock_sigma_m);
+  }
+}
+
+std::optional<TrajectoryEpoch> PppFilter::feed(const ObsEpoch& epoch, const SppSolution* spp) {
+  used_per_system_.clear();
+  last_failure_.clear();
+  if (!initialized_) {
+    if (!spp || !spp->valid) {
+      last_failure_ = "waiting for a single-point solution to start from";
+      return std::nullopt;
+    }
+    initialize(epoch, *spp);
+  } else {
+    const double dt = epoch.time - t_prev_;
+    if (!(dt > 0.0)) {
+      last_failure_ = "epoch not after the previous one";
+      return std::nullopt;
+    }
+    time_update(dt, spp);
+    t_prev_ = epoch.time;
+  }
+  // Satellites unseen for longer than the gap limit lose their ambiguity.
+  for (int i = 0; i < kMaxSatIndex; ++i) {
+    SatTrack& tr = tracks_[static_cast<size_t>(i)];
+    if (tr.active && epoch.time - tr.last_seen > opt_.max_gap_s) {
+      state_.remove_block({kAmb, i});
+      tr.active = false;
+      tr.have_wind_up = false;
+    }
+  }
+
+  const PppEpochGeometry geo = model_.begin_epoch(epoch.time, p_ecef_);
+  const Geodetic g = geodetic_from_ecef(p_ecef_);
+  ZenithDelays zenith = a_priori_zenith_delays(g.lat, g.h);
+  zenith.zwd_m = 0.0;  // the wet delay is the state zwd_m_
+  const double mask = opt_.elevation_mask_deg * kDegToRad;
+  std::vector<Row> rows;
+  rows.reserve(epoch.sats.size());
+  for (const SatObs& so : epoch.sats) {
+    const GnssSystem sys = so.sat.system;
+    if (std::find(opt_.systems.begin(), opt_.systems.end(), sys) == opt_.systems.end()) continue;
+    if (std::find(excluded_.begin(), excluded_.end(), so.sat) != excluded_.end()) {
+      ++rejections_["excluded by configuration"];
+      continue;
+    }
+    const SelectedSignals sig = select_signals(epoch, so, signals_);
+    if (!sig.has_dual_code() || !sig.has_dual_phase()) {
+      ++rejections_["no dual-frequency code and phase"];
+      continue;
+    }
+    int k = 0;
+    if (sys == GnssSystem::GLONASS) {
+      if (!has_glonass_fcn_[static_cast<size_t>(so.sat.prn)]) {
+        ++rejections_["GLONASS frequency channel unknown"];
+        warn_once("fcn" + so.sat.str(), so.sat.str() + ": no GLONASS SLOT / FRQ # in the header; satellite not used");
+        continue;
+      }
+      k = glonass_fcn_[static_cast<size_t>(so.sat.prn)];
+    }
+    const auto f1 = carrier_frequency_hz(sys, sig.code1->code.band - '0', k);
+    const auto f2 = carrier_frequency_hz(sys, sig.code2->code.band - '0', k);
+    if (!f1 || !f2) {
+      ++rejections_["unknown frequency"];
+      continue;
+    }
+    Row r;
+    r.sat = so.sat;
+    GpsTime t_tx;
+    const auto st = state_at_transmission(source_, so.sat, epoch.time, sig.code1->value, &t_tx);
+    if (!st) {
+      ++rejections_["no precise orbit/clock"];
+      warn_once("orbit" + so.sat.str(), so.sat.str() + ": not in the precise orbit/clock products at " + to_string(epoch.time) + "; skipped while missing");
+      continue;
+    }
+    r.st = *st;
+    SatTrack& tr = tracks_[static_cast<size_t>(so.sat.index())];
+    PppSatelliteInput in;
+    in.sat = so.sat;
+    in.state = &r.st;
+    in.f1_hz = *f1;
+    in.f2_hz = *f2;
+    in.antex_freq1 = antex_freq(sys, sig.code1->code.band);
+    in.antex_freq2 = antex_freq(sys, sig.code2->code.band);
+    in.prev_wind_up_cycles = tr.wind_up_cycles;
+    in.have_prev_wind_up = tr.have_wind_up;
+    if (!model_.evaluate(geo, in, p_ecef_, zenith, &r.mo)) {
+      ++rejections_["model failed"];
+      continue;
+    }
+    if (r.mo.el_rad < mask) {
+      ++rejections_["elevation"];
+      continue;
+    }
+    if (opt_.exclude_eclipsing && r.mo.eclipsing) {
+      ++rejections_["eclipse / yaw turn"];
+      continue;
+    }
+    if (opt_.model.satellite_antenna && !r.mo.satellite_antenna_applied)
+      warn_once("satant" + so.sat.str(), so.sat.str() + ": no satellite antenna calibration; used without PCO/PCV");
+    double c1 = sig.code1->value;
+    if (biases_ && (sys == GnssSystem::GPS) && sig.code1->code == ObsCode("C1C")) {
+      // Precise GPS clocks refer to P1/P2: C1 + (P1 - C1) bias.
+      if (const auto dcb = biases_->satellite_dsb_s(so.sat, "C1W", "C1C")) c1 += kSpeedOfLightMps * *dcb;
+    }
+    r.code_if_m = iono_free_m(c1, sig.code2->value, *f1, *f2);
+    r.phase_if_m = iono_free_m(sig.phase1->value * wavelength_m(*f1), sig.phase2->value * wavelength_m(*f2), *f1, *f2);
+    const double s = std::max(std::sin(r.mo.el_rad), 0.05);
+    const double fc = opt_.iono_free_noise_factor;
+    r.var_code = fc * fc * opt_.code_sigma_m * opt_.code_sigma_m * (1.0 + 1.0 / (s * s));
+    r.var_phase = fc * fc * opt_.phase_sigma_m * opt_.phase_sigma_m * (1.0 + 1.0 / (s * s));
+    // Ambiguity: new, after a gap, or after a loss of lock.
+    const bool lli = (sig.phase1->lli & 1) || (sig.phase2->lli & 1);
+    const BlockKey ak{kAmb, so.sat.index()};
+    if (!tr.active) {
+      state_.add_block(ak, opt_.ambiguity_sigma_m * opt_.ambiguity_sigma_m);
+      tr.active = true;
+      tr.amb_m = r.phase_if_m - r.code_if_m;
+    } else if (lli) {
+      ++rejections_["cycle slip (LLI)"];
+      state_.reset_block(ak, opt_.ambiguity_sigma_m * opt_.ambiguity_sigma_m);
+      tr.amb_m = r.phase_if_m - r.code_if_m;
+    }
+    tr.last_seen = epoch.time;
+    tr.wind_up_cycles = r.mo.wind_up_cycles;
+    tr.have_wind_up = true;
+    if (!state_.has({kClock, static_cast<int>(sys)})) {
+      state_.add_block({kClock, static_cast<int>(sys)}, opt_.clock_sigma_m * opt_.clock_sigma_m);
+      if (!(spp && spp->has_clock[static_cast<size_t>(sys)])) clock_m_[static_cast<size_t>(sys)] = r.code_if_m - r.mo.range_m + kSpeedOfLightMps * r.st.dt_s - r.mo.tropo_a_priori_m;
+    }
+    rows.push_back(r);
+  }
+
+  const int cp = state_.column({kPos, 0}), cz = state_.column({kZwd, 0});
+  const int cg = opt_.estimate_gradients ? state_.column({kGrad, 0}) : -1;
+  auto fill_common = [&](const Row& r) {
+    meas_.clear();
+    for (int i = 0; i < 3; ++i) meas_.h.push_back({cp + i, -r.mo.los_ecef[i]});
+    meas_.h.push_back({state_.column({kClock, static_cast<int>(r.sat.system)}), 1.0});
+    meas_.h.push_back({cz, r.mo.wet_mapping});
+    if (cg >= 0) {
+      meas_.h.push_back({cg, r.mo.grad_n});
+      meas_.h.push_back({cg + 1, r.mo.grad_e});
+    }
+    return r.mo.range_m + clock_m_[static_cast<size_t>(r.sat.system)] - kSpeedOfLightMps * r.st.dt_s + r.mo.tropo_a_priori_m +
+           r.mo.wet_mapping * zwd_m_ + r.mo.grad_n * grad_n_ + r.mo.grad_e * grad_e_;
+  };
+  int code_used = 0;
+  for (Row& r : rows) {
+    const double computed = fill_common(r);
+    meas_.residual = r.code_if_m - computed;
+    meas_.variance = r.var_code;
+    const UpdateOutcome o = state_.update(meas_, &gate_);
+    r.code_ok = o == UpdateOutcome::Applied;
+    if (r.code_ok) ++code_used;
+    else ++rejections_[o == UpdateOutcome::RejectedChiSquare ? "code chi-square" : "code numerics"];
+  }
+  int phase_used = 0;
+  for (Row& r : rows) {
+    SatTrack& tr = tracks_[static_cast<size_t>(r.sat.index())];
+    const double computed = fill_common(r) + r.mo.wind_up_m + tr.amb_m;
+    const int ca = state_.column({kAmb, r.sat.index()});
+    meas_.h.push_back({ca, 1.0});
+    meas_.residual = r.phase_if_m - computed;
+    meas_.variance = r.var_phase;
+    const UpdateOutcome o = state_.update(meas_, &gate_);
+    if (o == UpdateOutcome::Applied) {
+      ++phase_used;
+      ++used_per_system_[std::string(1, system_letter(r.sat.system))];
+    } else {
+      // A phase that does not fit is taken as an undetected slip: its ambiguity starts again.
+      ++rejections_[o == UpdateOutcome::RejectedChiSquare ? "phase chi-square (ambiguity reset)" : "phase numerics"];
+      state_.reset_block({kAmb, r.sat.index()}, opt_.ambiguity_sigma_m * opt_.ambiguity_sigma_m);
+      tr.amb_m = r.phase_if_m - r.code_if_m;
+    }
+  }
+  // Fold the error estimate into the nominal state.
+  const auto dx = state_.dx();
+  p_ecef_ += dx.segment<3>(cp);
+  zwd_m_ += dx(cz);
+  if (cg >= 0) {
+    grad_n_ += dx(cg);
+    grad_e_ += dx(cg + 1);
+  }
+  for (const auto& b : state_.blocks()) {
+    if (b.key.kind == kClock) clock_m_[static_cast<size_t>(b.key.index)] += dx(b.start);
+    if (b.key.kind == kAmb) tracks_[static_cast<size_t>(b.key.index)].amb_m += dx(b.start);
+  }
+  state_.clear_dx();
+  if (!state_.healthy()) {
+    state_.symmetrize();
+    if (!state_.healthy()) {
+      last_failure_ = "covariance lost positive definiteness";
+      warnings_.push_back(to_string(epoch.time) + ": PPP covariance not healthy");
+      return std::nullopt;
+    }
+  }
+  if (code_used < 4) {
+    last_failure_ = "fewer than 4 usable satellites";
+    return std::nullopt;
+  }
+  TrajectoryEpoch e;
+  e.t = epoch.time;
+  e.p_ecef = p_ecef_;
+  const Geodetic gp = geodetic_from_ecef(p_ecef_);
+  const Eigen::Matrix3d R = R_enu_ecef(gp.lat, gp.lon);
+  const Eigen::Matrix3d Pp = state_.P().block<3, 3>(cp, cp);
+  e.sd_enu = (R * Pp * R.transpose()).diagonal().cwiseMax(0.0).cwiseSqrt();
+  e.status = SolutionStatus::Ppp;
+  e.num_sats = phase_used;
+  return e;
+}
+
+}  // namespace gilnav

@@ -1,0 +1,41 @@
+#include "gilnav/core/config.hpp"
+#include "gilnav/core/error.hpp"
+#include "gilnav/filter/ppp_filter.hpp"
+
+namespace gilnav {
+
+std::vector<GnssSystem> parse_systems(const std::vector<std::string>& letters, const std::string& origin, const std::string& key);
+
+void PppOptions::load(Config& cfg) {
+  std::vector<std::string> sys;
+  for (GnssSystem s : systems) sys.emplace_back(1, system_letter(s));
+  cfg.get("ppp.systems", sys);
+  systems = parse_systems(sys, cfg.origin(), "ppp.systems");
+  cfg.get("ppp.elevation_mask_deg", elevation_mask_deg, 0.0, 90.0);
+  cfg.get_positive("ppp.code_sigma_m", code_sigma_m);
+  cfg.get_positive("ppp.phase_sigma_m", phase_sigma_m);
+  cfg.get_positive("ppp.iono_free_noise_factor", iono_free_noise_factor);
+  cfg.get("ppp.gate_probability", gate_probability, 0.5, 0.9999999);
+  cfg.get_positive("ppp.initial_position_sigma_m", initial_position_sigma_m);
+  cfg.get("ppp.kinematic_position_noise_m_per_sqrt_s", kinematic_position_noise_m_per_sqrt_s, 0.0);
+  cfg.get_positive("ppp.clock_sigma_m", clock_sigma_m);
+  cfg.get_positive("ppp.zwd_initial_sigma_m", zwd_initial_sigma_m);
+  cfg.get("ppp.zwd_noise_m_per_sqrt_h", zwd_noise_m_per_sqrt_h, 0.0);
+  cfg.get("ppp.estimate_gradients", estimate_gradients);
+  cfg.get_positive("ppp.gradient_initial_sigma_m", gradient_initial_sigma_m);
+  cfg.get("ppp.gradient_noise_m_per_sqrt_h", gradient_noise_m_per_sqrt_h, 0.0);
+  cfg.get_positive("ppp.ambiguity_sigma_m", ambiguity_sigma_m);
+  cfg.get_positive("ppp.max_gap_s", max_gap_s);
+  cfg.get("ppp.exclude_eclipsing", exclude_eclipsing);
+  cfg.get("ppp.exclude_sats", exclude_sats);
+  for (const auto& s : exclude_sats)
+    if (!SatId::parse(s)) throw ConfigError(cfg.origin(), "ppp.exclude_sats", "'" + s + "' is not a satellite (e.g. G05)");
+  cfg.get("ppp.solid_tide", model.solid_tide);
+  cfg.get("ppp.satellite_antenna", model.satellite_antenna);
+  cfg.get("ppp.receiver_antenna", model.receiver_antenna);
+  cfg.get("ppp.shapiro", model.shapiro);
+  cfg.get("ppp.wind_up", model.wind_up);
+  cfg.get("ppp.mapping_function", model.mapping_function, {"gmf", "niell"});
+}
+
+}  // namespace gilnav

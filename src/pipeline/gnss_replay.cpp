@@ -1,0 +1,137 @@
+#include "gilnav/pipeline/gnss_replay.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include "gilnav/core/error.hpp"
+#include "gilnav/core/frames.hpp"
+#include "gilnav/filter/ppp_filter.hpp"
+#include "gilnav/filter/spp.hpp"
+#include "gilnav/gnss/ephemeris.hpp"
+#include "gilnav/io/rinex_obs.hpp"
+#include "gilnav/io/trajectory.hpp"
+#include "gilnav/pipeline/gnss_products.hpp"
+#include "gilnav/pipeline/run_config.hpp"
+
+namespace gilnav {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+void write_outputs(const RunConfig& cfg, const std::string& dir, const Trajectory& traj) {
+  write_trajectory_csv(dir + "/trajectory.csv", traj);
+  if (traj.epochs.empty()) return;
+  for (const auto& f : cfg.output.trajectory_formats) {
+    if (f == "tum") write_trajectory_tum(dir + "/trajectory.tum", traj);
+    if (f == "kitti") write_trajectory_kitti(dir + "/trajectory.kitti", dir + "/trajectory.kitti_times", traj);
+  }
+}
+
+TrajectoryEpoch to_epoch(const SppSolution& s) {
+  TrajectoryEpoch e;
+  e.t = s.t;
+  e.p_ecef = s.p_ecef;
+  const Geodetic g = geodetic_from_ecef(s.p_ecef);
+  const Eigen::Matrix3d R = R_enu_ecef(g.lat, g.lon);
+  e.sd_enu = (R * s.cov_ecef * R.transpose()).diagonal().cwiseMax(0.0).cwiseSqrt();
+  e.status = SolutionStatus::Single;
+  e.num_sats = s.num_used;
+  return e;
+}
+
+}  // namespace
+
+RunSummary run_gnss_replay(const RunConfig& cfg, const std::string& config_yaml, const std::string& out_dir) {
+  const auto t_start = Clock::now();
+  RunSummary sum;
+  sum.mode = cfg.run.mode;
+  if (cfg.input.obs.empty()) throw Error("input.obs: no observation file given");
+  std::filesystem::create_directories(out_dir);
+  {
+    FILE* f = std::fopen((out_dir + "/config_used.yaml").c_str(), "w");
+    if (!f) throw Error(out_dir + ": cannot write config_used.yaml");
+    std::fputs(config_yaml.c_str(), f);
+    std::fclose(f);
+  }
+  const bool ppp = cfg.run.mode != "spp";
+  GnssProducts products = GnssProducts::load(cfg.input, ppp);
+  RinexObsReader reader(cfg.input.obs);
+  sum.read_time_s = std::chrono::duration<double>(Clock::now() - t_start).count();
+
+  SppSolver spp(cfg.spp, cfg.signals, *products.broadcast_source, products.klobuchar);
+  std::unique_ptr<PppFilter> filter;
+  if (ppp) filter = std::make_unique<PppFilter>(cfg.ppp, cfg.signals, *products.precise_source, products, reader.header(), cfg.run.mode == "ppp_static");
+
+  Trajectory traj;
+  traj.source = out_dir + "/trajectory.csv";
+  std::map<std::string, double> sat_sum;
+  ObsEpoch ep;
+  GpsTime last;
+  bool have_last = false;
+  try {
+    while (reader.next(ep)) {
+      if (ep.flag >= 2 && ep.flag <= 5) {
+        ++sum.epochs_skipped;
+        continue;
+      }
+      if (cfg.run.start && ep.time < *cfg.run.start) continue;
+      if (cfg.run.end && ep.time > *cfg.run.end) break;
+      if (cfg.run.interval_s > 0.0) {
+        const double r = std::fmod(ep.time.tow(), cfg.run.interval_s);
+        if (r > 1e-3 && cfg.run.interval_s - r > 1e-3) continue;
+      }
+      if (have_last && !(ep.time > last)) {
+        ++sum.epochs_skipped;
+        sum.warnings.push_back(reader.path() + ":" + std::to_string(ep.line) + ": epoch " + to_string(ep.time) +
+                               (ep.time == last ? " repeats the previous one" : " goes back in time") + "; skipped");
+        continue;
+      }
+      last = ep.time;
+      have_last = true;
+      ++sum.epochs_read;
+      std::optional<TrajectoryEpoch> out;
+      std::map<std::string, int> used;
+      if (!ppp) {
+        const Eigen::Vector3d* prior = traj.epochs.empty() ? nullptr : &traj.epochs.back().p_ecef;
+        const SppSolution s = spp.solve(ep, prior);
+        for (const auto& sat : s.sats) {
+          if (sat.used) ++used[std::string(1, system_letter(sat.sat.system))];
+          else if (!sat.rejected.empty()) ++sum.rejections[sat.rejected];
+        }
+        if (s.valid) out = to_epoch(s);
+        else ++sum.epoch_failures[s.failure.empty() ? "unknown" : s.failure];
+      } else {
+        const SppSolution s = spp.solve(ep, traj.epochs.empty() ? nullptr : &traj.epochs.back().p_ecef);
+        out = filter->feed(ep, s.valid ? &s : nullptr);
+        if (!out) ++sum.epoch_failures[filter->last_failure()];
+        used = filter->last_used_per_system();
+      }
+      if (out) {
+        ++sum.epochs_solved;
+        for (const auto& kv : used) sat_sum[kv.first] += kv.second;
+        traj.epochs.push_back(*out);
+      }
+    }
+  } catch (...) {
+    write_outputs(cfg, out_dir, traj);  // nothing computed is lost
+    throw;
+  }
+  if (filter)
+    for (const auto& kv : filter->rejections()) sum.rejections[kv.first] += kv.second;
+  for (const auto& kv : sat_sum) sum.mean_sats_per_system[kv.first] = sum.epochs_solved ? kv.second / sum.epochs_solved : 0.0;
+  std::vector<std::string> all = products.warnings;
+  all.insert(all.end(), reader.warnings().begin(), reader.warnings().end());
+  if (filter) all.insert(all.end(), filter->warnings().begin(), filter->warnings().end());
+  all.insert(all.end(), sum.warnings.begin(), sum.warnings.end());
+  sum.warnings_total = static_cast<int>(all.size());
+  if (all.size() > 200) all.resize(200);
+  sum.warnings = all;
+  write_outputs(cfg, out_dir, traj);
+  sum.wall_time_s = std::chrono::duration<double>(Clock::now() - t_start).count();
+  write_run_summary(out_dir + "/summary.json", sum);
+  return sum;
+}
+
+}  // namespace gilnav

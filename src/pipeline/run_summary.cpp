@@ -1,0 +1,29 @@
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+#include "gilnav/core/error.hpp"
+#include "gilnav/pipeline/gnss_replay.hpp"
+
+namespace gilnav {
+
+void write_run_summary(const std::string& path, const RunSummary& s) {
+  nlohmann::json j;
+  j["mode"] = s.mode;
+  j["epochs"] = s.epochs_read;
+  j["epochs_solved"] = s.epochs_solved;
+  j["epochs_skipped"] = s.epochs_skipped;
+  j["satellites_used_per_system"] = s.mean_sats_per_system;
+  j["rejections"] = s.rejections;
+  j["epoch_failures"] = s.epoch_failures;
+  j["warnings_total"] = s.warnings_total;
+  j["warnings"] = s.warnings;
+  j["wall_time_s"] = s.wall_time_s;
+  j["read_time_s"] = s.read_time_s;
+  FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) throw Error(path + ": cannot open for writing");
+  const std::string text = j.dump(2) + "\n";
+  std::fputs(text.c_str(), f);
+  std::fclose(f);
+}
+
+}  // namespace gilnav

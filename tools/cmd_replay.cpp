@@ -1,0 +1,34 @@
+// gilnav replay: run an estimator over recorded data and write the trajectory and a run summary.
+#include <cstdio>
+
+#include "commands.hpp"
+#include "gilnav/core/config.hpp"
+#include "gilnav/core/error.hpp"
+#include "gilnav/pipeline/gnss_replay.hpp"
+#include "gilnav/pipeline/run_config.hpp"
+
+namespace gilnav::cli {
+
+Action add_replay_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("replay", "Run an estimator (spp, ppp_static, ppp_kinematic) over recorded data");
+  auto file = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>();
+  auto sets = std::make_shared<std::vector<std::string>>();
+  cmd->add_option("--config", *file, "YAML configuration (config/*.yaml)")->required();
+  cmd->add_option("--set", *sets, "Override a key: --set run.mode=ppp_static (repeatable; wins over the file)");
+  cmd->add_option("--out", *out, "Output folder (trajectory.csv, summary.json, config_used.yaml)")->required();
+  return [file, out, sets]() {
+    Config cfg = Config::from_file(*file);
+    for (const auto& s : *sets) cfg.set_override(s);
+    const RunConfig rc = RunConfig::load(cfg);
+    const RunSummary s = run_gnss_replay(rc, cfg.effective_yaml(), *out);
+    std::printf("gilnav replay: mode %s, %d epochs, %d solved, %.2f s wall (%.2f s reading); %d warnings\n", s.mode.c_str(),
+                s.epochs_read, s.epochs_solved, s.wall_time_s, s.read_time_s, s.warnings_total);
+    for (size_t i = 0; i < s.warnings.size() && i < 10; ++i) std::fprintf(stderr, "  warning: %s\n", s.warnings[i].c_str());
+    if (s.warnings_total > 10) std::fprintf(stderr, "  ... %d more warnings in %s/summary.json\n", s.warnings_total - 10, out->c_str());
+    std::printf("wrote %s/trajectory.csv and %s/summary.json\n", out->c_str(), out->c_str());
+    return s.epochs_solved > 0 ? 0 : 1;
+  };
+}
+
+}  // namespace gilnav::cli
