@@ -85,7 +85,9 @@ TEST(PreciseOrbit, SyntheticOrbitAccuracyGapsAndEnds) {
   EXPECT_TRUE(orb.state(kG01, t0 + 900.0 * 39 + 600).has_value());
   EXPECT_TRUE(orb.state(kG01, t0 + 900.0 * 43 - 600).has_value());
   // Ends: at most one interval beyond.
-  EXPECT_TRUE(orb.state(kG01, t0 + 900.0 * 95 + 899).has_value());
+  EXPECT_TRUE(orb.state(kG01, t0 + 900.0 * 95 + 899).value().extrapolated);
+  EXPECT_FALSE(orb.state(kG01, t0 + 900.0 * 95 - 1).value().extrapolated);
+  EXPECT_TRUE(orb.state(kG01, t0 + 900.0 * 39 + 600).value().extrapolated);  // off the run's end at the gap
   EXPECT_FALSE(orb.state(kG01, t0 + 900.0 * 95 + 901).has_value());
   EXPECT_TRUE(orb.state(kG01, t0 - 900.0).has_value());
   EXPECT_FALSE(orb.state(kG01, t0 - 901.0).has_value());

@@ -96,6 +96,7 @@ std::optional<OrbitState> PreciseOrbit::state(SatId sat, const GpsTime& t) const
   Eigen::Vector3d dp_dx;
   neville_interpolate(x, &s.p_ecef_m[first], m, 0.0, &out.p_ecef_m, &dp_dx);
   out.v_ecef_mps = dp_dx / interval_s_;
+  out.extrapolated = t < s.t[lo] || t > s.t[hi];
   return out;
 }
 

@@ -41,6 +41,9 @@ struct PreciseOrbitOptions {
 struct OrbitState {
   Eigen::Vector3d p_ecef_m{0, 0, 0};
   Eigen::Vector3d v_ecef_mps{0, 0, 0};
+  // Query before the first or after the last sample of its contiguous run: extrapolated, accuracy
+  // decimetre-level at one interval (the caller may down-weight or drop the satellite).
+  bool extrapolated = false;
 };
 
 class PreciseOrbit {
