@@ -56,14 +56,15 @@ TEST(SatelliteAttitude, BetaMuAndYawAngle) {
   const SatelliteAxes a = nominal_yaw_attitude(p, v, sun);
   const Eigen::Vector3d along = (v + Eigen::Vector3d(0, 0, wgs84::kOmegaE).cross(p)).normalized();
   EXPECT_NEAR(std::acos(a.ex.dot(along)) * kRadToDeg, std::fabs(g.yaw_rad) * kRadToDeg, 1e-4);
-  // Check over a whole orbit and another beta: |angle(ex, along)| == |psi| everywhere.
+  // Check over a whole orbit and another beta.
   const Eigen::Vector3d sun2 = sun_at(1.0, -35.0 * kDegToRad);
   for (double u = 0.05; u < 2.0 * kPi; u += 0.3) {
     circular(u, &p, &v);
     const SunOrbitGeometry gg = sun_orbit_geometry(p, v, sun2);
     const SatelliteAxes aa = nominal_yaw_attitude(p, v, sun2);
     const Eigen::Vector3d al = (v + Eigen::Vector3d(0, 0, wgs84::kOmegaE).cross(p)).normalized();
-    EXPECT_NEAR(std::acos(std::max(-1.0, std::min(1.0, aa.ex.dot(al)))), std::fabs(gg.yaw_rad), 2e-4) << u;
+    // Signed: rotation about +ez from along-track to +x.
+    EXPECT_NEAR(std::atan2(al.cross(aa.ex).dot(aa.ez), al.dot(aa.ex)), gg.yaw_rad, 2e-4) << u;
   }
 }
 

@@ -12,8 +12,9 @@
 //
 // Geometry angles: beta = Sun elevation above the orbital plane (positive on the side of the orbit
 // normal h = r x v_inertial), mu = orbit angle of the satellite measured from orbit midnight (the
-// point farthest from the Sun) in the direction of motion. Nominal yaw angle (Kouba 2009 eq. 1,
-// measured from the along-track direction): psi = atan2(-tan beta, sin mu), its rate
+// point farthest from the Sun) in the direction of motion. Nominal yaw angle (Kouba 2009 eq. 1):
+// psi = atan2(-tan beta, sin mu), the right-handed rotation about +ez (nadir) that takes the
+// along-track (inertial velocity) direction into +x (checked in the tests); its rate
 //   psi_dot = mu_dot tan(beta) cos(mu) / (sin^2 mu + tan^2 beta).
 // Noon/midnight turns (documented simplification): no yaw-manoeuvre model; the satellite is FLAGGED
 // as "in a turn" where the nominal yaw rate exceeds its hardware maximum, which happens near
