@@ -15,3 +15,4 @@ input:
 ppp:
   systems: [G, E]
   elevation_mask_deg: 10
+  code_sigma_m: 0.2   # geodetic receiver (Septentrio PolaRx5): per-frequency code sigma at zenith

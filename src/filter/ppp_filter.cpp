@@ -51,6 +51,7 @@ PppFilter::PppFilter(const PppOptions& opt, const SignalPriorities& signals, con
       static_mode_(static_mode),
       gate_(opt.gate_probability),
       state_(kCapacity),
+      slips_(opt.slip),
       tracks_(kMaxSatIndex) {
   for (int s = 1; s < 100; ++s) {
     if (const auto k = header.glonass_fcn(s)) {
@@ -211,18 +212,32 @@ std::optional<TrajectoryEpoch> PppFilter::feed(const ObsEpoch& epoch, const SppS
     r.code_if_m = iono_free_m(c1, sig.code2->value, *f1, *f2);
     r.phase_if_m = iono_free_m(sig.phase1->value * wavelength_m(*f1), sig.phase2->value * wavelength_m(*f2), *f1, *f2);
     const double s = std::max(std::sin(r.mo.el_rad), 0.05);
-    const double fc = opt_.iono_free_noise_factor;
+    double fc = opt_.iono_free_noise_factor;
+    if (r.mo.eclipsing) fc *= opt_.eclipse_sigma_factor;
+    const double fu = (opt_.model.satellite_antenna && !r.mo.satellite_antenna_applied) ? opt_.uncalibrated_satellite_sigma_factor : 1.0;
     r.var_code = fc * fc * opt_.code_sigma_m * opt_.code_sigma_m * (1.0 + 1.0 / (s * s));
-    r.var_phase = fc * fc * opt_.phase_sigma_m * opt_.phase_sigma_m * (1.0 + 1.0 / (s * s));
-    // Ambiguity: new, after a gap, or after a loss of lock.
-    const bool lli = (sig.phase1->lli & 1) || (sig.phase2->lli & 1);
+    r.var_phase = fu * fu * fc * fc * opt_.phase_sigma_m * opt_.phase_sigma_m * (1.0 + 1.0 / (s * s));
+    // Ambiguity: new, after a gap, or after a cycle slip (LLI, geometry-free, Melbourne-Wubbena).
+    SlipInput si;
+    si.time = epoch.time;
+    si.f1_hz = *f1;
+    si.f2_hz = *f2;
+    si.phase1_cycles = sig.phase1->value;
+    si.phase2_cycles = sig.phase2->value;
+    si.code1_m = sig.code1->value;
+    si.code2_m = sig.code2->value;
+    si.lli1 = sig.phase1->lli;
+    si.lli2 = sig.phase2->lli;
+    si.elevation_rad = r.mo.el_rad;
+    const SlipResult slip = slips_.check(so.sat, si);
+    const bool slipped = (slip.slip_band1 || slip.slip_band2) && !slip.has(slip_reason::kNew);
     const BlockKey ak{kAmb, so.sat.index()};
     if (!tr.active) {
       state_.add_block(ak, opt_.ambiguity_sigma_m * opt_.ambiguity_sigma_m);
       tr.active = true;
       tr.amb_m = r.phase_if_m - r.code_if_m;
-    } else if (lli) {
-      ++rejections_["cycle slip (LLI)"];
+    } else if (slipped || slip.has(slip_reason::kNew)) {
+      ++rejections_["cycle slip (" + slip_reason_string(slip.reasons) + ")"];
       state_.reset_block(ak, opt_.ambiguity_sigma_m * opt_.ambiguity_sigma_m);
       tr.amb_m = r.phase_if_m - r.code_if_m;
     }

@@ -27,9 +27,14 @@ void PppOptions::load(Config& cfg) {
   cfg.get_positive("ppp.ambiguity_sigma_m", ambiguity_sigma_m);
   cfg.get_positive("ppp.max_gap_s", max_gap_s);
   cfg.get("ppp.exclude_eclipsing", exclude_eclipsing);
+  cfg.get_positive("ppp.eclipse_sigma_factor", eclipse_sigma_factor);
+  cfg.get_positive("ppp.uncalibrated_satellite_sigma_factor", uncalibrated_satellite_sigma_factor);
   cfg.get("ppp.exclude_sats", exclude_sats);
   for (const auto& s : exclude_sats)
     if (!SatId::parse(s)) throw ConfigError(cfg.origin(), "ppp.exclude_sats", "'" + s + "' is not a satellite (e.g. G05)");
+  cfg.get_positive("ppp.slip_gf_threshold_m", slip.gf_threshold_m);
+  cfg.get_positive("ppp.slip_mw_sigma_factor", slip.mw_sigma_factor);
+  cfg.get_positive("ppp.slip_max_gap_s", slip.max_gap_s);
   cfg.get("ppp.solid_tide", model.solid_tide);
   cfg.get("ppp.satellite_antenna", model.satellite_antenna);
   cfg.get("ppp.receiver_antenna", model.receiver_antenna);

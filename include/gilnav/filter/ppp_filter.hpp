@@ -18,6 +18,7 @@
 #include "gilnav/core/chi_square.hpp"
 #include "gilnav/core/satellite.hpp"
 #include "gilnav/filter/ekf_state.hpp"
+#include "gilnav/gnss/cycle_slip.hpp"
 #include "gilnav/gnss/ppp_model.hpp"
 #include "gilnav/gnss/signal_selection.hpp"
 #include "gilnav/io/trajectory.hpp"
@@ -43,14 +44,19 @@ struct PppOptions {
   double clock_sigma_m = 3.0e5;                  // receiver clocks re-initialised every epoch
   double zwd_initial_sigma_m = 0.3;
   double zwd_noise_m_per_sqrt_h = 0.006;
-  bool estimate_gradients = true;
+  bool estimate_gradients = false;  // north/east troposphere gradients (Chen & Herring)
   double gradient_initial_sigma_m = 0.003;
   double gradient_noise_m_per_sqrt_h = 0.0003;
   double ambiguity_sigma_m = 30.0;
   double max_gap_s = 120.0;           // longer data gap of a satellite: its ambiguity restarts
-  bool exclude_eclipsing = true;      // satellites in shadow or in a yaw turn (attitude not nominal)
+  bool exclude_eclipsing = false;     // drop satellites in shadow or in a yaw turn (attitude not nominal)
+  double eclipse_sigma_factor = 1.0;  // else: inflate their sigmas by this factor
+  // Phase sigma factor for satellites without an antenna calibration (e.g. Galileo with a GPS-only
+  // ANTEX): their unmodelled PCO/PCV of decimetres would otherwise pull the solution.
+  double uncalibrated_satellite_sigma_factor = 2.0;
   std::vector<std::string> exclude_sats;
   PppModelOptions model;
+  CycleSlipOptions slip;  // keys ppp.slip_gf_threshold_m, ppp.slip_mw_sigma_factor, ppp.slip_max_gap_s
   // Keys: ppp.* of the same names (model: ppp.solid_tide, ppp.satellite_antenna, ppp.receiver_antenna,
   // ppp.shapiro, ppp.wind_up, ppp.mapping_function).
   void load(Config& cfg);
@@ -89,6 +95,7 @@ class PppFilter {
   std::array<bool, 100> has_glonass_fcn_{};
   ChiSquareGate gate_;
   EkfState state_;
+  CycleSlipDetector slips_;
   std::vector<SatTrack> tracks_;  // indexed by SatId::index()
   std::vector<SatId> excluded_;
 
