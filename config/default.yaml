@@ -22,9 +22,10 @@ ppp:
   ambiguity_sigma_m: 30
   clock_sigma_m: 300000
   code_sigma_m: 0.3
+  eclipse_sigma_factor: 1
   elevation_mask_deg: 10
-  estimate_gradients: true
-  exclude_eclipsing: true
+  estimate_gradients: false
+  exclude_eclipsing: false
   exclude_sats: []
   gate_probability: 0.9999
   gradient_initial_sigma_m: 0.003
@@ -38,8 +39,12 @@ ppp:
   receiver_antenna: true
   satellite_antenna: true
   shapiro: true
+  slip_gf_threshold_m: 0.05
+  slip_max_gap_s: 60
+  slip_mw_sigma_factor: 4
   solid_tide: true
   systems: [G, E]
+  uncalibrated_satellite_sigma_factor: 2
   wind_up: true
   zwd_initial_sigma_m: 0.3
   zwd_noise_m_per_sqrt_h: 0.006
