@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The main job on a fresh Debian machine: set up, build, and run the best thing gilnav does today.
 # For now: score the bundled example trajectory with `gilnav eval`, then (where ../shared/data and
-# RTKLIB are present) reproduce the RTKLIB PPP baseline table of the ESBC station data.
+# RTKLIB are present) reproduce the RTKLIB PPP baseline of the ESBC station data and run gilnav's own
+# PPP on the same files, side by side.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -35,7 +36,15 @@ if [ -d "$ESBC" ] && command -v rnx2rtkp >/dev/null; then
     ../products/GRG0MGXFIN_20201770000_01D_30S_CLK.CLK 2>/dev/null)
   $GILNAV eval --truth-xyz 3582104.7655,532590.1789,5232755.1393 --est "$W/rtklib_ppp_kin.pos" --to 431100 --skip 1800
   rm -rf "$W"/{obs,nav,products}
-  echo "(RTKLIB's own table in $ESBC/SOURCE.md: RMS E/N/U 0.012 / 0.011 / 0.026 m, H<0.2 m 6.5 min, H<0.1 m 23.5 min)"
+  echo
+  echo "== gilnav PPP-kinematic G+E on the same data (reads the Hatanaka-compressed RINEX directly)"
+  $GILNAV replay --config config/esbc_ppp_kinematic.yaml --out "$OUT/esbc_ppp_kinematic"
+  $GILNAV eval --truth-xyz 3582104.7655,532590.1789,5232755.1393 --est "$OUT/esbc_ppp_kinematic/trajectory.csv" --to 431100 --skip 1800
+  if /usr/bin/python3 -c "import matplotlib" 2>/dev/null; then
+    /usr/bin/python3 scripts/plot_errors.py --gilnav "$GILNAV" --truth-xyz 3582104.7655,532590.1789,5232755.1393 \
+      --est "$W/rtklib_ppp_kin.pos" --label RTKLIB --est "$OUT/esbc_ppp_kinematic/trajectory.csv" --label gilnav \
+      --out "$OUT/esbc_ppp_kinematic.png" -- --to 431100
+  fi
 fi
 echo
 echo "demo outputs in $OUT/"
