@@ -22,7 +22,14 @@ constexpr int kCapacity = 3 + kNumGnssSystems + 1 + 2 + 90;
 
 std::string antex_freq(GnssSystem s, char band) { return std::string(1, system_letter(s)) + "0" + std::string(1, band); }
 
-struct Row {
+const char* const kReasonNames[] = {"excluded by configuration", "no dual-frequency code and phase",
+                                   "GLONASS frequency channel unknown", "unknown frequency", "no precise orbit/clock",
+                                   "model failed", "elevation", "eclipse / yaw turn", "code chi-square", "code numerics",
+                                   "phase chi-square (ambiguity reset)", "phase numerics"};
+
+}  // namespace
+
+struct PppFilter::Row {
   SatId sat;
   SatelliteState st;
   PppModelOutput mo;
@@ -31,7 +38,22 @@ struct Row {
   bool code_ok = true;
 };
 
-}  // namespace
+std::map<std::string, int> PppFilter::rejections() const {
+  std::map<std::string, int> m;
+  for (int i = 0; i < kReasonCount; ++i)
+    if (counts_[static_cast<size_t>(i)] > 0) m[kReasonNames[i]] = counts_[static_cast<size_t>(i)];
+  for (int b = 0; b < slip_reason::kCount; ++b)
+    if (slip_counts_[static_cast<size_t>(b)] > 0 && (1u << b) != slip_reason::kNew)
+      m[std::string("cycle slip (") + slip_reason_name(b) + ")"] = slip_counts_[static_cast<size_t>(b)];
+  return m;
+}
+
+std::map<std::string, int> PppFilter::last_used_per_system() const {
+  std::map<std::string, int> m;
+  for (int s = 0; s < kNumGnssSystems; ++s)
+    if (used_per_system_[static_cast<size_t>(s)] > 0) m[std::string(1, system_letter(static_cast<GnssSystem>(s)))] = used_per_system_[static_cast<size_t>(s)];
+  return m;
+}
 
 struct PppFilter::SatTrack {
   bool active = false;  // has an ambiguity block
@@ -53,6 +75,7 @@ PppFilter::PppFilter(const PppOptions& opt, const SignalPriorities& signals, con
       state_(kCapacity),
       slips_(opt.slip),
       tracks_(kMaxSatIndex) {
+  rows_.reserve(64);
   for (int s = 1; s < 100; ++s) {
     if (const auto k = header.glonass_fcn(s)) {
       glonass_fcn_[static_cast<size_t>(s)] = *k;
@@ -100,7 +123,8 @@ void PppFilter::time_update(double dt, const SppSolution* spp) {
     state_.add_process_noise(state_.column({kGrad, 0}), 2, qg * qg * dt);
   }
   // Receiver clocks: white noise, re-initialised from the SPP clock of the epoch when there is one.
-  for (const auto& b : std::vector<StateBlock>(state_.blocks())) {
+  for (size_t bi = 0; bi < state_.blocks().size(); ++bi) {
+    const StateBlock b = state_.blocks()[bi];
     if (b.key.kind != kClock) continue;
     const size_t s = static_cast<size_t>(b.key.index);
     if (spp && spp->has_clock[s]) clock_m_[s] = spp->clock_m[s];
@@ -109,7 +133,7 @@ void PppFilter::time_update(double dt, const SppSolution* spp) {
 }
 
 std::optional<TrajectoryEpoch> PppFilter::feed(const ObsEpoch& epoch, const SppSolution* spp) {
-  used_per_system_.clear();
+  used_per_system_.fill(0);
   last_failure_.clear();
   if (!initialized_) {
     if (!spp || !spp->valid) {
@@ -141,24 +165,24 @@ std::optional<TrajectoryEpoch> PppFilter::feed(const ObsEpoch& epoch, const SppS
   ZenithDelays zenith = a_priori_zenith_delays(g.lat, g.h);
   zenith.zwd_m = 0.0;  // the wet delay is the state zwd_m_
   const double mask = opt_.elevation_mask_deg * kDegToRad;
-  std::vector<Row> rows;
-  rows.reserve(epoch.sats.size());
+  std::vector<Row>& rows = rows_;
+  rows.clear();
   for (const SatObs& so : epoch.sats) {
     const GnssSystem sys = so.sat.system;
     if (std::find(opt_.systems.begin(), opt_.systems.end(), sys) == opt_.systems.end()) continue;
     if (std::find(excluded_.begin(), excluded_.end(), so.sat) != excluded_.end()) {
-      ++rejections_["excluded by configuration"];
+      ++counts_[kExcluded];
       continue;
     }
     const SelectedSignals sig = select_signals(epoch, so, signals_);
     if (!sig.has_dual_code() || !sig.has_dual_phase()) {
-      ++rejections_["no dual-frequency code and phase"];
+      ++counts_[kNoDual];
       continue;
     }
     int k = 0;
     if (sys == GnssSystem::GLONASS) {
       if (!has_glonass_fcn_[static_cast<size_t>(so.sat.prn)]) {
-        ++rejections_["GLONASS frequency channel unknown"];
+        ++counts_[kGloFcn];
         warn_once("fcn" + so.sat.str(), so.sat.str() + ": no GLONASS SLOT / FRQ # in the header; satellite not used");
         continue;
       }
@@ -167,7 +191,7 @@ std::optional<TrajectoryEpoch> PppFilter::feed(const ObsEpoch& epoch, const SppS
     const auto f1 = carrier_frequency_hz(sys, sig.code1->code.band - '0', k);
     const auto f2 = carrier_frequency_hz(sys, sig.code2->code.band - '0', k);
     if (!f1 || !f2) {
-      ++rejections_["unknown frequency"];
+      ++counts_[kFreq];
       continue;
     }
     Row r;
@@ -175,7 +199,7 @@ std::optional<TrajectoryEpoch> PppFilter::feed(const ObsEpoch& epoch, const SppS
     GpsTime t_tx;
     const auto st = state_at_transmission(source_, so.sat, epoch.time, sig.code1->value, &t_tx);
     if (!st) {
-      ++rejections_["no precise orbit/clock"];
+      ++counts_[kNoProducts];
       warn_once("orbit" + so.sat.str(), so.sat.str() + ": not in the precise orbit/clock products at " + to_string(epoch.time) + "; skipped while missing");
       continue;
     }
@@ -191,15 +215,15 @@ std::optional<TrajectoryEpoch> PppFilter::feed(const ObsEpoch& epoch, const SppS
     in.prev_wind_up_cycles = tr.wind_up_cycles;
     in.have_prev_wind_up = tr.have_wind_up;
     if (!model_.evaluate(geo, in, p_ecef_, zenith, &r.mo)) {
-      ++rejections_["model failed"];
+      ++counts_[kModel];
       continue;
     }
     if (r.mo.el_rad < mask) {
-      ++rejections_["elevation"];
+      ++counts_[kElevation];
       continue;
     }
     if (opt_.exclude_eclipsing && r.mo.eclipsing) {
-      ++rejections_["eclipse / yaw turn"];
+      ++counts_[kEclipse];
       continue;
     }
     if (opt_.model.satellite_antenna && !r.mo.satellite_antenna_applied)
@@ -237,7 +261,8 @@ std::optional<TrajectoryEpoch> PppFilter::feed(const ObsEpoch& epoch, const SppS
       tr.active = true;
       tr.amb_m = r.phase_if_m - r.code_if_m;
     } else if (slipped || slip.has(slip_reason::kNew)) {
-      ++rejections_["cycle slip (" + slip_reason_string(slip.reasons) + ")"];
+      for (int b = 0; b < slip_reason::kCount; ++b)
+        if (slip.reasons & (1u << b)) ++slip_counts_[static_cast<size_t>(b)];
       state_.reset_block(ak, opt_.ambiguity_sigma_m * opt_.ambiguity_sigma_m);
       tr.amb_m = r.phase_if_m - r.code_if_m;
     }
@@ -273,7 +298,7 @@ std::optional<TrajectoryEpoch> PppFilter::feed(const ObsEpoch& epoch, const SppS
     const UpdateOutcome o = state_.update(meas_, &gate_);
     r.code_ok = o == UpdateOutcome::Applied;
     if (r.code_ok) ++code_used;
-    else ++rejections_[o == UpdateOutcome::RejectedChiSquare ? "code chi-square" : "code numerics"];
+    else ++counts_[o == UpdateOutcome::RejectedChiSquare ? kCodeChi2 : kCodeNum];
   }
   int phase_used = 0;
   for (Row& r : rows) {
@@ -286,10 +311,10 @@ std::optional<TrajectoryEpoch> PppFilter::feed(const ObsEpoch& epoch, const SppS
     const UpdateOutcome o = state_.update(meas_, &gate_);
     if (o == UpdateOutcome::Applied) {
       ++phase_used;
-      ++used_per_system_[std::string(1, system_letter(r.sat.system))];
+      ++used_per_system_[static_cast<size_t>(r.sat.system)];
     } else {
       // A phase that does not fit is taken as an undetected slip: its ambiguity starts again.
-      ++rejections_[o == UpdateOutcome::RejectedChiSquare ? "phase chi-square (ambiguity reset)" : "phase numerics"];
+      ++counts_[o == UpdateOutcome::RejectedChiSquare ? kPhaseChi2 : kPhaseNum];
       state_.reset_block({kAmb, r.sat.index()}, opt_.ambiguity_sigma_m * opt_.ambiguity_sigma_m);
       tr.amb_m = r.phase_if_m - r.code_if_m;
     }

@@ -73,8 +73,10 @@ class PppFilter {
   std::optional<TrajectoryEpoch> feed(const ObsEpoch& epoch, const SppSolution* spp);
 
   const std::string& last_failure() const { return last_failure_; }
-  const std::map<std::string, int>& last_used_per_system() const { return used_per_system_; }
-  const std::map<std::string, int>& rejections() const { return rejections_; }
+  // Satellites whose phase was used in the last epoch, per system letter.
+  std::map<std::string, int> last_used_per_system() const;
+  // Observations rejected since the start, by reason (also cycle slips by detector).
+  std::map<std::string, int> rejections() const;
   const std::vector<std::string>& warnings() const { return warnings_; }
   bool initialized() const { return initialized_; }
   const EkfState& state() const { return state_; }
@@ -106,8 +108,14 @@ class PppFilter {
   double zwd_m_ = 0.0, grad_n_ = 0.0, grad_e_ = 0.0;
 
   std::string last_failure_;
-  std::map<std::string, int> used_per_system_;
-  std::map<std::string, int> rejections_;
+  // Rejection counters by reason (names in ppp_filter.cpp): fixed arrays, nothing allocated per epoch.
+  enum Reason : int { kExcluded, kNoDual, kGloFcn, kFreq, kNoProducts, kModel, kElevation, kEclipse, kCodeChi2, kCodeNum,
+                      kPhaseChi2, kPhaseNum, kReasonCount };
+  struct Row;
+  std::vector<Row> rows_;  // per-epoch work buffer, capacity kept
+  std::array<int, kNumGnssSystems> used_per_system_{};
+  std::array<int, kReasonCount> counts_{};
+  std::array<int, 8> slip_counts_{};
   std::vector<std::string> warnings_;
   std::map<std::string, bool> warned_;
   ScalarMeasurement meas_;  // reused buffer
