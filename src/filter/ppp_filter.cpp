@@ -228,12 +228,20 @@ std::optional<TrajectoryEpoch> PppFilter::feed(const ObsEpoch& epoch, const SppS
     }
     if (opt_.model.satellite_antenna && !r.mo.satellite_antenna_applied)
       warn_once("satant" + so.sat.str(), so.sat.str() + ": no satellite antenna calibration; used without PCO/PCV");
-    double c1 = sig.code1->value;
-    if (biases_ && (sys == GnssSystem::GPS) && sig.code1->code == ObsCode("C1C")) {
-      // Precise GPS clocks refer to P1/P2: C1 + (P1 - C1) bias.
-      if (const auto dcb = biases_->satellite_dsb_s(so.sat, "C1W", "C1C")) c1 += kSpeedOfLightMps * *dcb;
+    double c1 = sig.code1->value, c2 = sig.code2->value;
+    if (biases_) {
+      // Observable-specific biases (Bias-SINEX convention: corrected = observed - bias) where given;
+      // else, for GPS C1C with P1/P2-based clocks, the P1-C1 DCB.
+      const auto osb1 = biases_->satellite_osb_s(so.sat, sig.code1->code.str(), epoch.time);
+      const auto osb2 = biases_->satellite_osb_s(so.sat, sig.code2->code.str(), epoch.time);
+      if (osb1 && osb2) {
+        c1 -= kSpeedOfLightMps * *osb1;
+        c2 -= kSpeedOfLightMps * *osb2;
+      } else if (sys == GnssSystem::GPS && sig.code1->code == ObsCode("C1C")) {
+        if (const auto dcb = biases_->satellite_dsb_s(so.sat, "C1W", "C1C")) c1 += kSpeedOfLightMps * *dcb;
+      }
     }
-    r.code_if_m = iono_free_m(c1, sig.code2->value, *f1, *f2);
+    r.code_if_m = iono_free_m(c1, c2, *f1, *f2);
     r.phase_if_m = iono_free_m(sig.phase1->value * wavelength_m(*f1), sig.phase2->value * wavelength_m(*f2), *f1, *f2);
     const double s = std::max(std::sin(r.mo.el_rad), 0.05);
     double fc = opt_.iono_free_noise_factor;
