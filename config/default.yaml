@@ -82,14 +82,23 @@ signals:
     band2_codes: [C2P, C2C]
     band2_phases: [L2P, L2C]
 spp:
+  cn0_mask_dbhz: 0
+  cn0_ref_dbhz: 45
+  cn0_scale_db: 10
   code_sigma_m: 0.3
   elevation_mask_deg: 10
   exclude_sats: []
   glonass_sigma_factor: 1.5
   iono_model_error: 0.5
+  iono_unmodelled_sigma_m: 5
   ionosphere: klobuchar
   max_exclusions: 3
   max_pdop: 30
+  max_unit_weight_sigma: 0
+  min_redundancy: 1
   raim_fde: true
+  raim_method: trial
   raim_probability: 0.999
+  reject_raim_failure: false
   systems: [G, E]
+  weighting: elevation

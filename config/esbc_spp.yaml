@@ -10,3 +10,5 @@ spp:
   systems: [G, E]
   elevation_mask_deg: 10
   ionosphere: klobuchar
+  weighting: cn0          # sigma^2 = 0.3^2 10^((45 - C/N0) / 10) m^2 (+ troposphere and Klobuchar terms)
+  cn0_ref_dbhz: 45

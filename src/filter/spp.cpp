@@ -14,6 +14,7 @@
 #include "gilnav/gnss/satellite_source.hpp"
 #include "gilnav/gnss/signals.hpp"
 #include "gilnav/gnss/troposphere.hpp"
+#include "spp_meas.hpp"
 
 namespace gilnav {
 
@@ -26,12 +27,21 @@ void SppOptions::load(Config& cfg) {
   systems = parse_systems(sys, cfg.origin(), "spp.systems");
   cfg.get("spp.elevation_mask_deg", elevation_mask_deg, 0.0, 90.0);
   cfg.get("spp.ionosphere", ionosphere, {"klobuchar", "iono_free", "auto"});
+  cfg.get("spp.weighting", weighting, {"elevation", "cn0", "elevation_cn0"});
   cfg.get_positive("spp.code_sigma_m", code_sigma_m);
+  cfg.get("spp.cn0_ref_dbhz", cn0_ref_dbhz, 10.0, 70.0);
+  cfg.get("spp.cn0_scale_db", cn0_scale_db, 1.0, 100.0);
+  cfg.get("spp.cn0_mask_dbhz", cn0_mask_dbhz, 0.0, 70.0);
   cfg.get("spp.iono_model_error", iono_model_error, 0.0, 10.0);
+  cfg.get("spp.iono_unmodelled_sigma_m", iono_unmodelled_sigma_m, 0.0, 100.0);
   cfg.get_positive("spp.glonass_sigma_factor", glonass_sigma_factor);
   cfg.get("spp.raim_fde", raim_fde);
-  cfg.get("spp.max_exclusions", max_exclusions, 0, 20);
+  cfg.get("spp.raim_method", raim_method, {"trial", "normalized_residual", "positive_residual"});
+  cfg.get("spp.max_exclusions", max_exclusions, 0, 30);
+  cfg.get("spp.min_redundancy", min_redundancy, 1, 30);
   cfg.get("spp.raim_probability", raim_probability, 0.5, 0.999999);
+  cfg.get("spp.max_unit_weight_sigma", max_unit_weight_sigma, 0.0, 1e6);
+  cfg.get("spp.reject_raim_failure", reject_raim_failure);
   cfg.get_positive("spp.max_pdop", max_pdop);
   cfg.get("spp.exclude_sats", exclude_sats);
   for (const auto& s : exclude_sats)
@@ -50,15 +60,18 @@ std::vector<GnssSystem> parse_systems(const std::vector<std::string>& letters, c
   return out;
 }
 
-struct SppSolver::Meas {
-  SatId sat;
-  SatelliteState st;
-  double pr_m = 0.0;          // pseudorange (ionosphere-free or single) corrected for the group delay
-  double f1_hz = 0.0;         // frequency of the single-frequency code (iono scaling)
-  bool iono_free = false;
-  bool active = true;
-  size_t out_index = 0;       // index into SppSolution::sats
-};
+namespace {
+
+constexpr double kEarthRadiusIonoRatio = 6371.0 / (6371.0 + 350.0);
+
+// C/N0 of the S observation on the band and attribute of `code` [dB-Hz]; 0 when absent.
+double signal_strength_dbhz(const ObsEpoch& epoch, const SatObs& so, const ObsCode& code) {
+  for (const ObsSignal* s = epoch.begin(so); s != epoch.end(so); ++s)
+    if (s->code.type == 'S' && s->code.band == code.band && s->code.attr == code.attr) return s->value;
+  return 0.0;
+}
+
+}  // namespace
 
 SppSolver::SppSolver(const SppOptions& opt, const SignalPriorities& signals, const SatelliteSource& source,
                      const KlobucharCoefficients& klobuchar)
@@ -89,6 +102,13 @@ SppSolution SppSolver::solve(const ObsEpoch& epoch, const Eigen::Vector3d* prior
     }
     Meas m;
     m.sat = so.sat;
+    m.cn0_dbhz = signal_strength_dbhz(epoch, so, sig.code1->code);
+    out.cn0_dbhz = m.cn0_dbhz;
+    if (opt_.cn0_mask_dbhz > 0.0 && m.cn0_dbhz > 0.0 && m.cn0_dbhz < opt_.cn0_mask_dbhz) {
+      out.rejected = "cn0";
+      sol.sats.push_back(out);
+      continue;
+    }
     const bool want_if = opt_.ionosphere == "iono_free" || (opt_.ionosphere == "auto" && sig.has_dual_code());
     if (want_if && !sig.has_dual_code()) {
       out.rejected = "no second-band code for the ionosphere-free pair";
@@ -133,53 +153,47 @@ SppSolution SppSolver::solve(const ObsEpoch& epoch, const Eigen::Vector3d* prior
   Eigen::Vector3d p = prior ? *prior : Eigen::Vector3d::Zero();
   if (!least_squares(meas, epoch.time, p, sol)) return sol;
 
-  // RAIM FDE: while the chi-square test fails, drop the satellite whose exclusion gives the smallest
-  // chi-square (trying each), as long as redundancy remains.
-  const ChiSquareGate gate(opt_.raim_probability);
-  auto redundancy = [&](const std::vector<Meas>& mm) {
-    int n = 0;
-    std::array<bool, kNumGnssSystems> sys{};
-    for (const auto& x : mm)
-      if (x.active) ++n, sys[static_cast<int>(x.sat.system)] = true;
-    return n - 3 - static_cast<int>(std::count(sys.begin(), sys.end(), true));
-  };
-  int dof = redundancy(meas);
-  sol.raim_passed = dof <= 0 || gate.pass(sol.chi2, dof);
-  for (int round = 0; opt_.raim_fde && !sol.raim_passed && round < opt_.max_exclusions && dof >= 2; ++round) {
-    double best_chi2 = 1e300;
-    int best = -1;
-    for (size_t i = 0; i < meas.size(); ++i) {
-      if (!meas[i].active) continue;
-      std::vector<Meas> trial = meas;
-      trial[i].active = false;
-      SppSolution s2 = sol;
-      Eigen::Vector3d p2 = p;
-      if (!least_squares(trial, epoch.time, p2, s2)) continue;
-      const double norm = s2.chi2 / std::max(1, redundancy(trial));
-      if (norm < best_chi2) best_chi2 = norm, best = static_cast<int>(i);
-    }
-    if (best < 0) break;
-    meas[static_cast<size_t>(best)].active = false;
-    sol.sats[meas[static_cast<size_t>(best)].out_index].rejected = "raim";
-    sol.excluded.push_back(meas[static_cast<size_t>(best)].sat);
-    if (!least_squares(meas, epoch.time, p, sol)) return sol;
-    dof = redundancy(meas);
-    sol.raim_passed = dof <= 0 || gate.pass(sol.chi2, dof);
-  }
+  if (!fault_exclusion(meas, epoch.time, p, sol)) return sol;
   if (sol.pdop > opt_.max_pdop) {
     sol.valid = false;
-    sol.failure = "PDOP " + std::to_string(sol.pdop) + " above spp.max_pdop";
+    sol.failure = "PDOP above spp.max_pdop";
+    return sol;
+  }
+  if (opt_.reject_raim_failure && !sol.raim_passed) {
+    sol.valid = false;
+    sol.failure = "chi-square test failed after FDE";
+    return sol;
+  }
+  const int dof = sol.num_used - 3 - static_cast<int>(std::count(sol.has_clock.begin(), sol.has_clock.end(), true));
+  if (opt_.max_unit_weight_sigma > 0.0 && dof > 0 && std::sqrt(sol.chi2 / dof) > opt_.max_unit_weight_sigma) {
+    sol.valid = false;
+    sol.failure = "unit-weight sigma above spp.max_unit_weight_sigma";
   }
   return sol;
 }
 
+double SppSolver::measurement_variance(const Meas& m, double el_rad) const {
+  const double sin_el = std::max(std::sin(el_rad), 0.05);
+  double sigma = opt_.code_sigma_m;
+  if (m.sat.system == GnssSystem::GLONASS) sigma *= opt_.glonass_sigma_factor;
+  const double elev_shape = 1.0 + 1.0 / (sin_el * sin_el);
+  const double cn0 = m.cn0_dbhz > 0.0 ? m.cn0_dbhz : opt_.cn0_ref_dbhz;
+  const double cn0_shape = std::pow(10.0, (opt_.cn0_ref_dbhz - cn0) / opt_.cn0_scale_db);
+  double var = sigma * sigma;
+  if (opt_.weighting == "elevation") var *= elev_shape;
+  else if (opt_.weighting == "cn0") var *= cn0_shape;
+  else var *= elev_shape * cn0_shape;
+  if (m.iono_free) var *= 9.0;  // IF amplifies code noise by about 3
+  // Troposphere model error, growing at low elevation.
+  var += std::pow(0.3 / (sin_el + 0.1), 2);
+  return var;
+}
+
 bool SppSolver::least_squares(std::vector<Meas>& meas, const GpsTime& t, Eigen::Vector3d& p, SppSolution& sol) const {
-  // Unknowns: x, y, z, then one clock per system present.
+  // Unknowns: x, y, z, then one clock per system with a satellite above the mask (the columns are
+  // set per iteration, after the elevation mask).
   std::array<int, kNumGnssSystems> col{};
-  col.fill(-1);
   int nx = 3;
-  for (const auto& m : meas)
-    if (m.active && col[static_cast<int>(m.sat.system)] < 0) col[static_cast<int>(m.sat.system)] = nx++;
   std::array<double, kNumGnssSystems> clk{};
   for (int s = 0; s < kNumGnssSystems; ++s)
     if (sol.has_clock[static_cast<size_t>(s)]) clk[static_cast<size_t>(s)] = sol.clock_m[static_cast<size_t>(s)];
@@ -191,7 +205,7 @@ bool SppSolver::least_squares(std::vector<Meas>& meas, const GpsTime& t, Eigen::
     const bool have_position = p.norm() > 6.0e6;  // near the Earth's surface: masks and models apply
     const Geodetic g = geodetic_from_ecef(p);
     std::vector<int> rows;
-    H.setZero(static_cast<long>(meas.size()), nx);
+    H.setZero(static_cast<long>(meas.size()), 3 + kNumGnssSystems);
     v.setZero(static_cast<long>(meas.size()));
     w.setZero(static_cast<long>(meas.size()));
     int n = 0;
@@ -212,26 +226,24 @@ bool SppSolver::least_squares(std::vector<Meas>& meas, const GpsTime& t, Eigen::
           continue;
         }
       }
-      double iono = 0.0, tropo = 0.0, var = 0.0;
-      const double sin_el = std::max(std::sin(el), 0.05);
-      double sigma = opt_.code_sigma_m;
-      if (m.sat.system == GnssSystem::GLONASS) sigma *= opt_.glonass_sigma_factor;
-      var = sigma * sigma + sigma * sigma / (sin_el * sin_el);
-      if (m.iono_free) var *= 9.0;  // IF amplifies code noise by about 3
+      double iono = 0.0, tropo = 0.0;
+      double var = measurement_variance(m, el);
       if (have_position) {
         const ZenithDelays z = a_priori_zenith_delays(g.lat, g.h);
         const MappingFunctions mf = niell(mjd_from_calendar(calendar_from_gpst(t)), g.lat, g.h, el);
         tropo = z.zhd_m * mf.hydrostatic + z.zwd_m * mf.wet;
-        var += std::pow(0.3 / (sin_el + 0.1), 2);
         if (!m.iono_free && klobuchar_.valid) {
           const double l1 = klobuchar_delay_l1_m(klobuchar_.alpha, klobuchar_.beta, g.lat, g.lon, az, el, t);
           iono = l1 * std::pow(freq::kGpsL1Hz / m.f1_hz, 2);
           var += std::pow(opt_.iono_model_error * iono, 2);
         } else if (!m.iono_free) {
-          var += 25.0;  // no ionosphere model: a few metres of unmodelled delay
+          // Unmodelled delay: vertical sigma times the thin-shell obliquity factor (350 km shell).
+          const double ratio = kEarthRadiusIonoRatio * std::cos(el);
+          const double obliquity = 1.0 / std::sqrt(std::max(1.0 - ratio * ratio, 1e-3));
+          var += std::pow(opt_.iono_unmodelled_sigma_m * obliquity * std::pow(freq::kGpsL1Hz / m.f1_hz, 2), 2);
         }
       }
-      const int c = col[static_cast<int>(m.sat.system)];
+      const int c = 3 + static_cast<int>(m.sat.system);
       const double model = rho + clk[static_cast<size_t>(m.sat.system)] - kSpeedOfLightMps * m.st.dt_s + iono + tropo;
       H.row(n).head<3>() = -los.transpose();
       H(n, c) = 1.0;
@@ -247,12 +259,21 @@ bool SppSolver::least_squares(std::vector<Meas>& meas, const GpsTime& t, Eigen::
       ++n;
     }
     // Every clock column needs a satellite; drop empty systems.
+    nx = 3;
+    col.fill(-1);
+    for (int k = 0; k < n; ++k)
+      for (int sidx = 0; sidx < kNumGnssSystems; ++sidx)
+        if (H(k, 3 + sidx) != 0.0 && col[static_cast<size_t>(sidx)] < 0) col[static_cast<size_t>(sidx)] = nx++;
+    for (int sidx = 0; sidx < kNumGnssSystems; ++sidx)
+      if (col[static_cast<size_t>(sidx)] >= 0 && col[static_cast<size_t>(sidx)] != 3 + sidx)
+        H.col(col[static_cast<size_t>(sidx)]) = H.col(3 + sidx);
+    // Columns above nx are left over from the full layout; only the first nx are used.
     if (n < nx) {
       sol.failure = "too few satellites (" + std::to_string(n) + " for " + std::to_string(nx) + " unknowns)";
       sol.num_used = n;
       return false;
     }
-    const Eigen::MatrixXd Hn = H.topRows(n);
+    const Eigen::MatrixXd Hn = H.topLeftCorner(n, nx);
     const Eigen::VectorXd vn = v.head(n), wn = w.head(n);
     const Eigen::MatrixXd N = Hn.transpose() * wn.asDiagonal() * Hn;
     Eigen::LDLT<Eigen::MatrixXd> ldlt(N);
@@ -274,7 +295,14 @@ bool SppSolver::least_squares(std::vector<Meas>& meas, const GpsTime& t, Eigen::
       // Residuals after the final correction: v - H dx.
       const Eigen::VectorXd r = vn - Hn * dx;
       sol.chi2 = r.dot(wn.asDiagonal() * r);
-      for (int k = 0; k < n; ++k) sol.sats[meas[static_cast<size_t>(rows[static_cast<size_t>(k)])].out_index].residual_m = r(k);
+      // Normalized residuals: the residual covariance is W^-1 - H N^-1 H^T (Baarda).
+      const Eigen::MatrixXd HQ = Hn * Q;
+      for (int k = 0; k < n; ++k) {
+        Meas& mk = meas[static_cast<size_t>(rows[static_cast<size_t>(k)])];
+        sol.sats[mk.out_index].residual_m = r(k);
+        const double qv = 1.0 / wn(k) - HQ.row(k).dot(Hn.row(k));
+        mk.w_test = qv > 1e-12 ? r(k) / std::sqrt(qv) : 0.0;
+      }
       // DOPs from the unweighted geometry.
       const Eigen::MatrixXd G = Hn.transpose() * Hn;
       const Eigen::MatrixXd Gi = G.inverse();

@@ -24,16 +24,39 @@ struct SppOptions {
   std::vector<GnssSystem> systems{GnssSystem::GPS, GnssSystem::Galileo};
   double elevation_mask_deg = 10.0;
   std::string ionosphere = "klobuchar";  // klobuchar | iono_free | auto (iono_free where both codes exist)
-  double code_sigma_m = 0.3;             // sigma^2 = a^2 + a^2 / sin^2(el) (RTKLIB-style), [m]
-  double iono_model_error = 0.5;         // share of the Klobuchar delay taken as its 1-sigma
+  // Code weighting: elevation: sigma^2 = a^2 + a^2 / sin^2(el) (RTKLIB-style); cn0: sigma^2 =
+  // a^2 10^((cn0_ref - C/N0) / cn0_scale) (sigma-epsilon, Hartinger & Brunner 1999: scale 10 dB);
+  // elevation_cn0: the product of the two shapes. a = code_sigma_m. Signals without a C/N0 count
+  // as cn0_ref.
+  std::string weighting = "elevation";
+  double code_sigma_m = 0.3;      // [m]
+  double cn0_ref_dbhz = 45.0;     // C/N0 at which the cn0 factor is 1 [dB-Hz]
+  double cn0_scale_db = 10.0;     // C/N0 drop that multiplies the variance by 10 [dB]
+  double cn0_mask_dbhz = 0.0;     // signals below are not used; 0: no mask [dB-Hz]
+  double iono_model_error = 0.5;  // share of the Klobuchar delay taken as its 1-sigma
+  // 1-sigma of the unmodelled vertical L1 ionospheric delay when there are no Klobuchar
+  // coefficients, scaled by the obliquity factor of the satellite [m].
+  double iono_unmodelled_sigma_m = 5.0;
   double glonass_sigma_factor = 1.5;
   bool raim_fde = true;
+  // trial: exclude the satellite whose removal gives the smallest chi-square per degree of freedom
+  // (tries each); normalized_residual: exclude the largest normalized residual (Baarda w-test);
+  // positive_residual: the largest positive normalized residual (NLOS only lengthens code ranges).
+  std::string raim_method = "trial";
   int max_exclusions = 3;
+  int min_redundancy = 1;  // an exclusion must leave at least this many degrees of freedom
   double raim_probability = 0.999;  // chi-square test of the weighted residuals
+  // Epochs whose final a posteriori unit-weight sigma sqrt(chi2 / dof) exceeds this are rejected
+  // (truly inconsistent even after FDE); 0: never rejected for it.
+  double max_unit_weight_sigma = 0.0;
+  // Reject epochs that still fail the chi-square test after FDE (RTKLIB behaviour).
+  bool reject_raim_failure = false;
   double max_pdop = 30.0;
   std::vector<std::string> exclude_sats;  // "G05", ...
-  // Keys: spp.systems, spp.elevation_mask_deg, spp.ionosphere, spp.code_sigma_m, spp.iono_model_error,
-  // spp.glonass_sigma_factor, spp.raim_fde, spp.max_exclusions, spp.raim_probability, spp.max_pdop,
+  // Keys: spp.systems, spp.elevation_mask_deg, spp.ionosphere, spp.weighting, spp.code_sigma_m,
+  // spp.cn0_ref_dbhz, spp.cn0_scale_db, spp.cn0_mask_dbhz, spp.iono_model_error, spp.iono_unmodelled_sigma_m,
+  // spp.glonass_sigma_factor, spp.raim_fde, spp.raim_method, spp.max_exclusions, spp.min_redundancy,
+  // spp.raim_probability, spp.max_unit_weight_sigma, spp.reject_raim_failure, spp.max_pdop,
   // spp.exclude_sats
   void load(Config& cfg);
 };
@@ -43,6 +66,7 @@ struct SppSatellite {
   double el_rad = 0.0, az_rad = 0.0;
   double residual_m = 0.0;  // after the final iteration
   double sigma_m = 0.0;
+  double cn0_dbhz = 0.0;  // of the first-band code; 0 when the file has none
   bool used = false;
   std::string rejected;  // reason when not used: "no ephemeris", "elevation", "raim", "no code", ...
 };
@@ -74,6 +98,10 @@ class SppSolver {
  private:
   struct Meas;
   bool least_squares(std::vector<Meas>& m, const GpsTime& t, Eigen::Vector3d& p, SppSolution& sol) const;
+  double measurement_variance(const Meas& m, double el_rad) const;
+  // RAIM FDE on a converged solution (spp_raim.cpp): excludes satellites while the chi-square test
+  // fails; false when a re-solution fails (sol then carries the reason).
+  bool fault_exclusion(std::vector<Meas>& m, const GpsTime& t, Eigen::Vector3d& p, SppSolution& sol) const;
 
   SppOptions opt_;
   SignalPriorities signals_;
