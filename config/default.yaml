@@ -27,6 +27,7 @@ ppp:
   estimate_gradients: false
   exclude_eclipsing: false
   exclude_sats: []
+  galileo_fallback_pco_m: [0.12, -0.01, 0.8]
   gate_probability: 0.9999
   gradient_initial_sigma_m: 0.003
   gradient_noise_m_per_sqrt_h: 0.0003

@@ -55,17 +55,18 @@ TEST(EsbcReplay, PppKinematicBeatsRtklib) {
   EXPECT_LE(*r.convergence[1].time_s, 23.5 * 60);
 }
 
-TEST(EsbcReplay, PppStaticIsCentimetric) {
+TEST(EsbcReplay, PppStaticBeatsRtklib) {
   if (!have_esbc()) GTEST_SKIP() << "shared data absent: " << shared_data("esbc-2020-177");
   const EvalResult r = replay_and_score("config/esbc_ppp_static.yaml", "pps");
-  // RTKLIB: 0.008 / 0.008 / 0.018 m, H < 0.1 m after 12.5 min. We are better in N, U and 2D, a
-  // millimetre worse in E, and converge later (see the closing note).
-  EXPECT_LT(r.rmse_enu.x(), 0.010);
-  EXPECT_LT(r.rmse_enu.y(), 0.008);
-  EXPECT_LT(r.rmse_enu.z(), 0.018);
-  EXPECT_LT(r.h.rms, 0.011);
+  // RTKLIB on the same files: 0.0079 / 0.0076 / 0.0176 m, H < 0.2 m after 5.5 min, H < 0.1 m after
+  // 12.5 min.
+  EXPECT_LT(r.rmse_enu.x(), 0.0079);
+  EXPECT_LT(r.rmse_enu.y(), 0.0076);
+  EXPECT_LT(r.rmse_enu.z(), 0.0176);
+  ASSERT_TRUE(r.convergence[0].time_s.has_value());
   ASSERT_TRUE(r.convergence[1].time_s.has_value());
-  EXPECT_LE(*r.convergence[1].time_s, 20 * 60);
+  EXPECT_LE(*r.convergence[0].time_s, 5.5 * 60);
+  EXPECT_LE(*r.convergence[1].time_s, 12.5 * 60);
 }
 
 TEST(EsbcReplay, SppBeatsRtklib) {

@@ -227,7 +227,9 @@ std::optional<TrajectoryEpoch> PppFilter::feed(const ObsEpoch& epoch, const SppS
       continue;
     }
     if (opt_.model.satellite_antenna && !r.mo.satellite_antenna_applied)
-      warn_once("satant" + so.sat.str(), so.sat.str() + ": no satellite antenna calibration; used without PCO/PCV");
+      warn_once("satant" + so.sat.str(),
+                so.sat.str() + (r.mo.satellite_pco_fallback ? ": no satellite antenna calibration; conventional PCO (ppp.galileo_fallback_pco_m), no PCV"
+                                                            : ": no satellite antenna calibration; used without PCO/PCV"));
     double c1 = sig.code1->value, c2 = sig.code2->value;
     if (biases_) {
       // Observable-specific biases (Bias-SINEX convention: corrected = observed - bias) where given;

@@ -37,6 +37,9 @@ void PppOptions::load(Config& cfg) {
   cfg.get_positive("ppp.slip_max_gap_s", slip.max_gap_s);
   cfg.get("ppp.solid_tide", model.solid_tide);
   cfg.get("ppp.satellite_antenna", model.satellite_antenna);
+  cfg.get("ppp.galileo_fallback_pco_m", model.galileo_fallback_pco_m);
+  if (!model.galileo_fallback_pco_m.empty() && model.galileo_fallback_pco_m.size() != 3)
+    throw ConfigError(cfg.origin(), "ppp.galileo_fallback_pco_m", "needs [x, y, z] in metres, or [] for none");
   cfg.get("ppp.receiver_antenna", model.receiver_antenna);
   cfg.get("ppp.shapiro", model.shapiro);
   cfg.get("ppp.wind_up", model.wind_up);

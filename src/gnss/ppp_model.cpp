@@ -59,6 +59,12 @@ bool PppModel::evaluate(const PppEpochGeometry& g, const PppSatelliteInput& in, 
       out->satellite_antenna_applied = true;
     }
   }
+  out->satellite_pco_fallback = false;
+  if (!sant && opt_.satellite_antenna && in.sat.system == GnssSystem::Galileo && opt_.galileo_fallback_pco_m.size() == 3) {
+    const auto& c = opt_.galileo_fallback_pco_m;
+    p_sat = st.p_ecef + R_ecef_body * Eigen::Vector3d(c[0], c[1], c[2]);
+    out->satellite_pco_fallback = true;
+  }
   Eigen::Vector3d los;
   const double rho_pc = geometric_range_m(p_sat, arp, &los);
   if (sant && out->satellite_antenna_applied) {

@@ -57,8 +57,8 @@ struct PppOptions {
   std::vector<std::string> exclude_sats;
   PppModelOptions model;
   CycleSlipOptions slip;  // keys ppp.slip_gf_threshold_m, ppp.slip_mw_sigma_factor, ppp.slip_max_gap_s
-  // Keys: ppp.* of the same names (model: ppp.solid_tide, ppp.satellite_antenna, ppp.receiver_antenna,
-  // ppp.shapiro, ppp.wind_up, ppp.mapping_function).
+  // Keys: ppp.* of the same names (model: ppp.solid_tide, ppp.satellite_antenna, ppp.galileo_fallback_pco_m,
+  // ppp.receiver_antenna, ppp.shapiro, ppp.wind_up, ppp.mapping_function).
   void load(Config& cfg);
 };
 

@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "gilnav/core/satellite.hpp"
 #include "gilnav/core/time.hpp"
@@ -24,6 +25,15 @@ struct SatelliteState;
 struct PppModelOptions {
   bool solid_tide = true;
   bool satellite_antenna = true;  // PCO + PCV from ANTEX where the satellite is in it
+  // Galileo satellites absent from the ANTEX: conventional PCO [m] in the IGS body axes (x toward
+  // the Sun, z toward the Earth), ionosphere-free, no PCV; empty = none. Without it the x-offset
+  // (about +0.12 m), which turns with the yaw, biases the horizontal position by ~1 cm for hours.
+  // Default x, y: IGS mean for FOC (igs08_1915.atx, Steigenberger et al. 2016, J Geod 90:773; IOV
+  // E11/E12/E19/E20 have x = -0.17 m, not representable by one value: give a full ANTEX for them).
+  // z: 0.80 m, for IGS14-based products (the igs08 estimate 1.10 m is ITRF2008-scaled; on the ESBC
+  // day a Galileo-only static height matches the GPS-only one for z ~ 0.85 m). The mean z goes into
+  // the Galileo clock; a z error moves the height by about -0.04 m per metre.
+  std::vector<double> galileo_fallback_pco_m = {0.12, -0.01, 0.80};
   bool receiver_antenna = true;   // PCO + PCV of the receiver antenna where calibrated
   bool shapiro = true;
   bool wind_up = true;
@@ -61,6 +71,7 @@ struct PppModelOutput {
   double wind_up_cycles = 0.0;    // continuous phase wind-up [cycles]
   double wind_up_m = 0.0;         // its ionosphere-free effect on the phase [m]
   bool satellite_antenna_applied = false;
+  bool satellite_pco_fallback = false;  // no ANTEX entry: PppModelOptions::galileo_fallback_pco_m used
   bool eclipsing = false;         // in the Earth's shadow or in a yaw turn: attitude not nominal
 };
 
