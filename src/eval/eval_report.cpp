@@ -6,20 +6,12 @@
 #include <sstream>
 
 #include "gilnav/core/error.hpp"
+#include "gilnav/core/strings.hpp"
 #include "gilnav/eval/evaluation.hpp"
 
 namespace gilnav {
 namespace {
 
-std::string line(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
-std::string line(const char* fmt, ...) {
-  char buf[512];
-  va_list ap;
-  va_start(ap, fmt);
-  std::vsnprintf(buf, sizeof buf, fmt, ap);
-  va_end(ap);
-  return std::string(buf) + "\n";
-}
 
 std::string minutes(const std::optional<double>& s) {
   if (!s) return "never";
@@ -38,25 +30,25 @@ std::string format_eval_table(const EvalResult& r, const std::string& truth_name
   o += "truth:    " + truth_name + "\n";
   o += "window:   " + to_string(r.window_start) + " .. " + to_string(r.window_end) + " GPST, scored from " +
        to_string(r.score_start) + "\n";
-  o += line("epochs:   %d scored of %d truth epochs, availability %.1f %%", r.epochs, r.truth_epochs, 100.0 * r.availability);
+  o += strprintf("epochs:   %d scored of %d truth epochs, availability %.1f %%\n", r.epochs, r.truth_epochs, 100.0 * r.availability);
   o += "\n";
-  o += line("%-12s %9s %9s %9s", "[m]", "E", "N", "U");
-  o += line("%-12s %9.3f %9.3f %9.3f", "RMSE", r.rmse_enu.x(), r.rmse_enu.y(), r.rmse_enu.z());
-  o += line("%-12s %+9.3f %+9.3f %+9.3f", "mean", r.mean_enu.x(), r.mean_enu.y(), r.mean_enu.z());
-  o += line("%-12s %9.3f %9.3f %9.3f", "std", r.std_enu.x(), r.std_enu.y(), r.std_enu.z());
-  o += line("%-12s %9.3f %9.3f %9.3f", "max |err|", r.max_enu.x(), r.max_enu.y(), r.max_enu.z());
+  o += strprintf("%-12s %9s %9s %9s\n", "[m]", "E", "N", "U");
+  o += strprintf("%-12s %9.3f %9.3f %9.3f\n", "RMSE", r.rmse_enu.x(), r.rmse_enu.y(), r.rmse_enu.z());
+  o += strprintf("%-12s %+9.3f %+9.3f %+9.3f\n", "mean", r.mean_enu.x(), r.mean_enu.y(), r.mean_enu.z());
+  o += strprintf("%-12s %9.3f %9.3f %9.3f\n", "std", r.std_enu.x(), r.std_enu.y(), r.std_enu.z());
+  o += strprintf("%-12s %9.3f %9.3f %9.3f\n", "max |err|", r.max_enu.x(), r.max_enu.y(), r.max_enu.z());
   o += "\n";
-  o += line("%-12s %9s %9s %9s %9s %9s", "[m]", "mean", "RMS", "std", "max", "p95");
-  o += line("%-12s %9.3f %9.3f %9.3f %9.3f %9.3f", "2D", r.h.mean, r.h.rms, r.h.std, r.h.max, r.h.p95);
-  o += line("%-12s %9.3f %9.3f %9.3f %9.3f %9.3f", "3D", r.d3.mean, r.d3.rms, r.d3.std, r.d3.max, r.d3.p95);
-  o += line("%-12s %9.3f %9.3f %9.3f %9.3f %9.3f", "|U|", r.u.mean, r.u.rms, r.u.std, r.u.max, r.u.p95);
+  o += strprintf("%-12s %9s %9s %9s %9s %9s\n", "[m]", "mean", "RMS", "std", "max", "p95");
+  o += strprintf("%-12s %9.3f %9.3f %9.3f %9.3f %9.3f\n", "2D", r.h.mean, r.h.rms, r.h.std, r.h.max, r.h.p95);
+  o += strprintf("%-12s %9.3f %9.3f %9.3f %9.3f %9.3f\n", "3D", r.d3.mean, r.d3.rms, r.d3.std, r.d3.max, r.d3.p95);
+  o += strprintf("%-12s %9.3f %9.3f %9.3f %9.3f %9.3f\n", "|U|", r.u.mean, r.u.rms, r.u.std, r.u.max, r.u.p95);
   o += "\n";
-  for (const auto& c : r.convergence) o += line("convergence: H < %.2f m from %s", c.threshold_m, minutes(c.time_s).c_str());
+  for (const auto& c : r.convergence) o += strprintf("convergence: H < %.2f m from %s\n", c.threshold_m, minutes(c.time_s).c_str());
   if (r.vel_epochs > 0)
-    o += line("velocity (%d epochs) RMSE E/N/U %.3f / %.3f / %.3f m/s, 3D RMS %.3f, max %.3f m/s", r.vel_epochs,
+    o += strprintf("velocity (%d epochs) RMSE E/N/U %.3f / %.3f / %.3f m/s, 3D RMS %.3f, max %.3f m/s\n", r.vel_epochs,
               r.vel_rmse_enu.x(), r.vel_rmse_enu.y(), r.vel_rmse_enu.z(), r.vel_rms_3d, r.vel_max_3d);
   if (r.att_epochs > 0)
-    o += line("attitude (%d epochs) RMSE roll/pitch/heading %.3f / %.3f / %.3f deg, max %.3f / %.3f / %.3f deg", r.att_epochs,
+    o += strprintf("attitude (%d epochs) RMSE roll/pitch/heading %.3f / %.3f / %.3f deg, max %.3f / %.3f / %.3f deg\n", r.att_epochs,
               r.att_rmse_deg.x(), r.att_rmse_deg.y(), r.att_rmse_deg.z(), r.att_max_deg.x(), r.att_max_deg.y(),
               r.att_max_deg.z());
   return o;

@@ -9,21 +9,13 @@
 #include <tuple>
 
 #include "gilnav/core/error.hpp"
+#include "gilnav/core/strings.hpp"
 #include "gilnav/io/product_writers.hpp"
 
 namespace gilnav {
 
 namespace {
 
-std::string fmt(const char* f, ...) __attribute__((format(printf, 1, 2)));
-std::string fmt(const char* f, ...) {
-  char buf[256];
-  va_list ap;
-  va_start(ap, f);
-  const int n = std::vsnprintf(buf, sizeof buf, f, ap);
-  va_end(ap);
-  return std::string(buf, n < 0 ? 0 : std::min<size_t>(static_cast<size_t>(n), sizeof buf - 1));
-}
 
 std::string col(const std::string& s, size_t width) {
   std::string r = s.substr(0, width);
@@ -87,27 +79,27 @@ void write_rinex_clock(const std::string& path, const RinexClockData& data) {
 
   std::string s;
   const char sys = systems.size() == 1 ? system_letter(*systems.begin()) : 'M';
-  s += header_line(fmt("%9.2f", 3.00) + std::string(11, ' ') + col("C", 20) + std::string(1, sys),
+  s += header_line(strprintf("%9.2f", 3.00) + std::string(11, ' ') + col("C", 20) + std::string(1, sys),
                    "RINEX VERSION / TYPE");
   s += header_line(col("gilnav", 20) + col("", 20) + col(current_date_utc(), 20), "PGM / RUN BY / DATE");
   for (const auto& l : data.header.pcvs_applied) s += header_line(l, "SYS / PCVS APPLIED");
   for (const auto& l : data.header.dcbs_applied) s += header_line(l, "SYS / DCBS APPLIED");
   s += header_line("   GPS", "TIME SYSTEM ID");
   const int ntypes = (stations.empty() ? 0 : 1) + (sats.empty() ? 0 : 1);
-  std::string types = fmt("%6d", ntypes);
+  std::string types = strprintf("%6d", ntypes);
   if (!stations.empty()) types += "    AR";
   if (!sats.empty()) types += "    AS";
   s += header_line(types, "# / TYPES OF DATA");
   const std::string ac = data.header.analysis_center.empty() ? "GIL gilnav" : data.header.analysis_center;
   s += header_line(ac, "ANALYSIS CENTER");
   if (!stations.empty()) {
-    s += header_line(fmt("%6d    ", static_cast<int>(stations.size())), "# OF SOLN STA / TRF");
+    s += header_line(strprintf("%6d    ", static_cast<int>(stations.size())), "# OF SOLN STA / TRF");
     for (const auto& n : stations) {
-      s += header_line(col(n, 4) + " " + col("", 20) + fmt("%11d %11d %11d", 0, 0, 0), "SOLN STA NAME / NUM");
+      s += header_line(col(n, 4) + " " + col("", 20) + strprintf("%11d %11d %11d", 0, 0, 0), "SOLN STA NAME / NUM");
     }
   }
   if (!sats.empty()) {
-    s += header_line(fmt("%6d", static_cast<int>(sats.size())), "# OF SOLN SATS");
+    s += header_line(strprintf("%6d", static_cast<int>(sats.size())), "# OF SOLN SATS");
     for (size_t k = 0; k < sats.size(); k += 15) {
       std::string l;
       for (size_t j = k; j < std::min(sats.size(), k + 15); ++j) l += sats[j].str() + " ";
@@ -123,9 +115,9 @@ void write_rinex_clock(const std::string& path, const RinexClockData& data) {
     if (!std::isfinite(cs.bias_s) || !std::isfinite(cs.sigma_s)) fail("non-finite clock value of " + r.name);
     const bool sigma = cs.sigma_s != 0.0;
     s += (r.kind == 0 ? "AR " : "AS ") + col(r.name, 4) +
-         fmt(" %4d%3d%3d%3d%3d%10.6f%3d  %20.12E", c.year, c.month, c.day, c.hour, c.minute, sec, sigma ? 2 : 1,
+         strprintf(" %4d%3d%3d%3d%3d%10.6f%3d  %20.12E", c.year, c.month, c.day, c.hour, c.minute, sec, sigma ? 2 : 1,
              cs.bias_s);
-    if (sigma) s += fmt("%20.12E", cs.sigma_s);
+    if (sigma) s += strprintf("%20.12E", cs.sigma_s);
     s += "\n";
   }
 

@@ -9,20 +9,12 @@
 #include <map>
 
 #include "gilnav/core/error.hpp"
+#include "gilnav/core/strings.hpp"
 
 namespace gilnav {
 
 namespace {
 
-std::string fmt(const char* f, ...) __attribute__((format(printf, 1, 2)));
-std::string fmt(const char* f, ...) {
-  char buf[256];
-  va_list ap;
-  va_start(ap, f);
-  const int n = std::vsnprintf(buf, sizeof buf, f, ap);
-  va_end(ap);
-  return std::string(buf, n < 0 ? 0 : std::min<size_t>(static_cast<size_t>(n), sizeof buf - 1));
-}
 
 // Text of exactly `width` characters (left-justified, cut when longer).
 std::string col(const std::string& s, size_t width) {
@@ -76,7 +68,7 @@ std::string current_date_utc() {
 }
 
 std::string time_line(const CalendarTime& c, RinexTimeSystem ts, const char* label) {
-  return header_line(fmt("%6d%6d%6d%6d%6d%13.7f     %s", c.year, c.month, c.day, c.hour, c.minute, c.second,
+  return header_line(strprintf("%6d%6d%6d%6d%6d%13.7f     %s", c.year, c.month, c.day, c.hour, c.minute, c.second,
                          time_system_name(ts)),
                      label);
 }
@@ -110,7 +102,7 @@ void RinexObsWriter::check(const char* what) {
 void RinexObsWriter::write_header(const ObsEpoch* first) {
   const RinexObsHeader& h = header_;
   std::string s;
-  s += header_line(fmt("%9.2f", 3.04) + std::string(11, ' ') + col("OBSERVATION DATA", 20) +
+  s += header_line(strprintf("%9.2f", 3.04) + std::string(11, ' ') + col("OBSERVATION DATA", 20) +
                        col(std::string(1, h.system_char == ' ' ? 'G' : h.system_char), 20),
                    "RINEX VERSION / TYPE");
   s += header_line(col(h.program.empty() ? "gilnav" : h.program, 20) + col(h.run_by, 20) +
@@ -127,13 +119,13 @@ void RinexObsWriter::write_header(const ObsEpoch* first) {
                    "REC # / TYPE / VERS");
   s += header_line(col(h.antenna_number, 20) + col(h.antenna_type, 20), "ANT # / TYPE");
   const auto& p = h.approx_position_ecef_m;
-  s += header_line(fmt("%14.4f%14.4f%14.4f", p.x(), p.y(), p.z()), "APPROX POSITION XYZ");
+  s += header_line(strprintf("%14.4f%14.4f%14.4f", p.x(), p.y(), p.z()), "APPROX POSITION XYZ");
   const auto& d = h.antenna_delta_hen_m;
-  s += header_line(fmt("%14.4f%14.4f%14.4f", d.x(), d.y(), d.z()), "ANTENNA: DELTA H/E/N");
+  s += header_line(strprintf("%14.4f%14.4f%14.4f", d.x(), d.y(), d.z()), "ANTENNA: DELTA H/E/N");
   for (int sys = 0; sys < kNumGnssSystems; ++sys) {
     const auto& types = h.obs_types[sys];
     if (types.empty()) continue;
-    std::string l = fmt("%c  %3d", system_letter(GnssSystem(sys)), static_cast<int>(types.size()));
+    std::string l = strprintf("%c  %3d", system_letter(GnssSystem(sys)), static_cast<int>(types.size()));
     for (size_t k = 0; k < types.size(); ++k) {
       if (k > 0 && k % 13 == 0) {
         s += header_line(l, "SYS / # / OBS TYPES");
@@ -144,7 +136,7 @@ void RinexObsWriter::write_header(const ObsEpoch* first) {
     s += header_line(l, "SYS / # / OBS TYPES");
   }
   if (!h.signal_strength_unit.empty()) s += header_line(h.signal_strength_unit, "SIGNAL STRENGTH UNIT");
-  if (h.interval_s > 0) s += header_line(fmt("%10.3f", h.interval_s), "INTERVAL");
+  if (h.interval_s > 0) s += header_line(strprintf("%10.3f", h.interval_s), "INTERVAL");
   if (h.has_time_of_first_obs) {
     s += time_line(h.time_of_first_obs, h.time_system, "TIME OF FIRST OBS");
   } else if (first) {
@@ -156,7 +148,7 @@ void RinexObsWriter::write_header(const ObsEpoch* first) {
   for (int pass = 0; pass < 2; ++pass) {
     for (const auto& c : pass == 0 ? h.dcbs_applied : h.pcvs_applied) {
       const char letter = c.system == GnssSystem::Unknown ? ' ' : system_letter(c.system);
-      s += header_line(fmt("%c ", letter) + col(c.program, 17) + " " + col(c.source, 40),
+      s += header_line(strprintf("%c ", letter) + col(c.program, 17) + " " + col(c.source, 40),
                        pass == 0 ? "SYS / DCBS APPLIED" : "SYS / PCVS APPLIED");
     }
   }
@@ -168,7 +160,7 @@ void RinexObsWriter::write_header(const ObsEpoch* first) {
       if (f != 1) by_factor[f].push_back(h.obs_types[sys][i]);
     }
     for (const auto& [f, codes] : by_factor) {
-      std::string l = fmt("%c %4d  %2d", system_letter(GnssSystem(sys)), f, static_cast<int>(codes.size()));
+      std::string l = strprintf("%c %4d  %2d", system_letter(GnssSystem(sys)), f, static_cast<int>(codes.size()));
       for (size_t k = 0; k < codes.size(); ++k) {
         if (k > 0 && k % 12 == 0) {
           s += header_line(l, "SYS / SCALE FACTOR");
@@ -180,8 +172,8 @@ void RinexObsWriter::write_header(const ObsEpoch* first) {
     }
   }
   for (const auto& ps : h.phase_shifts) {
-    std::string l = fmt("%c ", system_letter(ps.system)) + col(ps.code.str(), 3) + fmt(" %8.5f", ps.shift_cycles);
-    if (!ps.sats.empty()) l += fmt("  %02d", static_cast<int>(ps.sats.size()));
+    std::string l = strprintf("%c ", system_letter(ps.system)) + col(ps.code.str(), 3) + strprintf(" %8.5f", ps.shift_cycles);
+    if (!ps.sats.empty()) l += strprintf("  %02d", static_cast<int>(ps.sats.size()));
     for (size_t k = 0; k < ps.sats.size(); ++k) {
       if (k > 0 && k % 10 == 0) {
         s += header_line(l, "SYS / PHASE SHIFT");
@@ -195,13 +187,13 @@ void RinexObsWriter::write_header(const ObsEpoch* first) {
   for (int k = 1; k < 100; ++k)
     if (h.has_glonass_fcn[k]) slots.push_back(k);
   if (!slots.empty()) {
-    std::string l = fmt("%3d ", static_cast<int>(slots.size()));
+    std::string l = strprintf("%3d ", static_cast<int>(slots.size()));
     for (size_t k = 0; k < slots.size(); ++k) {
       if (k > 0 && k % 8 == 0) {
         s += header_line(l, "GLONASS SLOT / FRQ #");
         l = std::string(4, ' ');
       }
-      l += fmt("R%02d %2d ", slots[k], h.glonass_frequency_channel[slots[k]]);
+      l += strprintf("R%02d %2d ", slots[k], h.glonass_frequency_channel[slots[k]]);
     }
     s += header_line(l, "GLONASS SLOT / FRQ #");
   }
@@ -213,12 +205,12 @@ void RinexObsWriter::write_header(const ObsEpoch* first) {
         l.clear();
       }
       const auto& [code, bias] = h.glonass_code_phase_bias_m[k];
-      l += " " + col(code.str(), 3) + fmt(" %8.3f", bias);
+      l += " " + col(code.str(), 3) + strprintf(" %8.3f", bias);
     }
     s += header_line(l, "GLONASS COD/PHS/BIS");
   }
-  if (h.has_leap_seconds) s += header_line(fmt("%6d", h.leap_seconds), "LEAP SECONDS");
-  if (h.num_satellites > 0) s += header_line(fmt("%6d", h.num_satellites), "# OF SATELLITES");
+  if (h.has_leap_seconds) s += header_line(strprintf("%6d", h.leap_seconds), "LEAP SECONDS");
+  if (h.num_satellites > 0) s += header_line(strprintf("%6d", h.num_satellites), "# OF SATELLITES");
   s += header_line("", "END OF HEADER");
   out_ << s;
   check("header");
@@ -231,10 +223,10 @@ void RinexObsWriter::write(const ObsEpoch& ep) {
   const CalendarTime c = rinex_obs_calendar(ep.time, header_.time_system);
   const long long isec = static_cast<long long>(std::floor(c.second));
   const long long n7 = std::llround((c.second - static_cast<double>(isec)) * 1e7);
-  std::string s = fmt("> %4d %02d %02d %02d %02d %02lld.%07lld  %1d", c.year, c.month, c.day, c.hour, c.minute, isec,
+  std::string s = strprintf("> %4d %02d %02d %02d %02d %02lld.%07lld  %1d", c.year, c.month, c.day, c.hour, c.minute, isec,
                       n7, ep.flag);
   if (ep.flag >= 2 && ep.flag <= 5) {
-    s += fmt("%3d\n", static_cast<int>(ep.special_records.size()));
+    s += strprintf("%3d\n", static_cast<int>(ep.special_records.size()));
     for (const auto& r : ep.special_records) s += rtrim(r) + "\n";
     out_ << s;
     check("event record");
@@ -243,9 +235,9 @@ void RinexObsWriter::write(const ObsEpoch& ep) {
   }
   int nsat = 0;
   for (const auto& so : ep.sats) nsat += so.count > 0 ? 1 : 0;
-  s += fmt("%3d", nsat);
+  s += strprintf("%3d", nsat);
   if (ep.has_rx_clock) {
-    const std::string clk = fmt("%15.12f", ep.rx_clock_offset_s);
+    const std::string clk = strprintf("%15.12f", ep.rx_clock_offset_s);
     if (clk.size() != 15) throw Error("'" + path_ + "': receiver clock offset does not fit F15.12");
     s += "      " + clk;
   }
@@ -267,7 +259,7 @@ void RinexObsWriter::write(const ObsEpoch& ep) {
       }
       const size_t i = static_cast<size_t>(it - types.begin());
       const double v = sig->value * (i < sf.size() && sf[i] > 0 ? sf[i] : 1.0);
-      std::string f = fmt("%14.3f", v);
+      std::string f = strprintf("%14.3f", v);
       if (f.size() != 14 || !std::isfinite(v)) {
         throw Error("'" + path_ + "': value " + f + " of " + so.sat.str() + " " + sig->code.str() +
                     " does not fit F14.3");

@@ -8,21 +8,13 @@
 #include <set>
 
 #include "gilnav/core/error.hpp"
+#include "gilnav/core/strings.hpp"
 #include "gilnav/io/product_writers.hpp"
 
 namespace gilnav {
 
 namespace {
 
-std::string fmt(const char* f, ...) __attribute__((format(printf, 1, 2)));
-std::string fmt(const char* f, ...) {
-  char buf[256];
-  va_list ap;
-  va_start(ap, f);
-  const int n = std::vsnprintf(buf, sizeof buf, f, ap);
-  va_end(ap);
-  return std::string(buf, n < 0 ? 0 : std::min<size_t>(static_cast<size_t>(n), sizeof buf - 1));
-}
 
 std::string col(const std::string& s, size_t width) {
   std::string r = s.substr(0, width);
@@ -52,7 +44,7 @@ Epoch8 round8(const GpsTime& t) {
 
 std::string calendar_text(const Epoch8& e) {  // "yyyy mm dd hh mm ss.ssssssss" as I4,4(1X,I2),1X,F11.8
   const CalendarTime c = calendar_from_gpst(GpsTime::from_seconds(e.sec));
-  return fmt("%4d %2d %2d %2d %2d %2d.%08lld", c.year, c.month, c.day, c.hour, c.minute,
+  return strprintf("%4d %2d %2d %2d %2d %2d.%08lld", c.year, c.month, c.day, c.hour, c.minute,
              static_cast<int>(std::lround(c.second)), e.n8);
 }
 
@@ -60,7 +52,7 @@ struct Out {
   const std::string& path;
   std::string s;
   std::string num(double v, const char* what) const {
-    const std::string f = fmt("%14.6f", v);
+    const std::string f = strprintf("%14.6f", v);
     if (f.size() != 14 || !std::isfinite(v)) throw Error("'" + path + "': " + what + " " + f + " does not fit F14.6");
     return f;
   }
@@ -68,7 +60,7 @@ struct Out {
   // is written as +-0.000001 (within the format's 1 mm).
   std::string km(double v_m) const {
     std::string f = num(v_m * 1e-3, "position");
-    if (std::fabs(v_m) < 0.0005) f = fmt("%14.6f", v_m < 0 ? -0.000001 : 0.000001);
+    if (std::fabs(v_m) < 0.0005) f = strprintf("%14.6f", v_m < 0 ? -0.000001 : 0.000001);
     return f;
   }
 };
@@ -107,8 +99,8 @@ void write_sp3(const std::string& path, const Sp3Data& data) {
   std::string& s = o.s;
   const Epoch8 first = epochs.empty() ? round8(data.header.first_epoch) : *epochs.begin();
   const auto dflt = [](const std::string& v, const char* d) { return v.empty() ? std::string(d) : v; };
-  s += fmt("#%c%c", version, velocity ? 'V' : 'P') + calendar_text(first) +
-       fmt(" %7d ", static_cast<int>(epochs.size())) +
+  s += strprintf("#%c%c", version, velocity ? 'V' : 'P') + calendar_text(first) +
+       strprintf(" %7d ", static_cast<int>(epochs.size())) +
        "ORBIT " + col(dflt(data.header.coord_system, "IGS20"), 5) + " " + col(dflt(data.header.orbit_type, "FIT"), 3) +
        " " + col(dflt(data.header.agency, "GILN"), 4) + "\n";
   const GpsTime t0 = first.time();
@@ -116,11 +108,11 @@ void write_sp3(const std::string& path, const Sp3Data& data) {
                      static_cast<double>(first.n8) * 1e-8;
   const CalendarTime c0 = calendar_from_gpst(GpsTime::from_seconds(first.sec));
   const int mjd = static_cast<int>(std::lround(mjd_from_calendar(CalendarTime{c0.year, c0.month, c0.day, 0, 0, 0.0})));
-  s += fmt("## %4d %15.8f %14.8f %5d %15.13f\n", t0.week(), t0.tow(), interval, mjd, sod / kSecondsPerDay);
+  s += strprintf("## %4d %15.8f %14.8f %5d %15.13f\n", t0.week(), t0.tow(), interval, mjd, sod / kSecondsPerDay);
 
   const size_t lines = std::max<size_t>(version == 'c' ? 5 : 1, (sats.size() + 16) / 17);
   for (size_t l = 0; l < lines; ++l) {
-    std::string t = l == 0 ? fmt("+  %3d   ", static_cast<int>(sats.size())) : std::string("+        ");
+    std::string t = l == 0 ? strprintf("+  %3d   ", static_cast<int>(sats.size())) : std::string("+        ");
     for (size_t k = 17 * l; k < 17 * (l + 1); ++k) t += k < sats.size() ? sats[k].str() : std::string("  0");
     s += t + "\n";
   }
@@ -132,7 +124,7 @@ void write_sp3(const std::string& path, const Sp3Data& data) {
   std::set<GnssSystem> systems;
   for (const auto& sat : sats) systems.insert(sat.system);
   const char file_type = systems.size() == 1 ? system_letter(*systems.begin()) : 'M';
-  s += fmt("%%c %c  cc GPS ccc cccc cccc cccc cccc ccccc ccccc ccccc ccccc\n", file_type);
+  s += strprintf("%%c %c  cc GPS ccc cccc cccc cccc cccc ccccc ccccc ccccc ccccc\n", file_type);
   s += "%c cc cc ccc ccc cccc cccc cccc cccc ccccc ccccc ccccc ccccc\n";
   s += "%f  1.2500000  1.025000000  0.00000000000  0.000000000000000\n";
   s += "%f  0.0000000  0.000000000  0.00000000000  0.000000000000000\n";
@@ -162,12 +154,12 @@ void write_sp3(const std::string& path, const Sp3Data& data) {
       }
       const std::string id = sats[k].str();
       if (!smp) {
-        s += "P" + id + fmt("%14.6f%14.6f%14.6f%14.6f", 0.0, 0.0, 0.0, kMissing) + "\n";
-        if (velocity) s += "V" + id + fmt("%14.6f%14.6f%14.6f%14.6f", 0.0, 0.0, 0.0, kMissing) + "\n";
+        s += "P" + id + strprintf("%14.6f%14.6f%14.6f%14.6f", 0.0, 0.0, 0.0, kMissing) + "\n";
+        if (velocity) s += "V" + id + strprintf("%14.6f%14.6f%14.6f%14.6f", 0.0, 0.0, 0.0, kMissing) + "\n";
         continue;
       }
       std::string p = "P" + id + o.km(smp->p_ecef_m.x()) + o.km(smp->p_ecef_m.y()) + o.km(smp->p_ecef_m.z()) +
-                      (std::isfinite(smp->clock_s) ? o.num(smp->clock_s * 1e6, "clock") : fmt("%14.6f", kMissing));
+                      (std::isfinite(smp->clock_s) ? o.num(smp->clock_s * 1e6, "clock") : strprintf("%14.6f", kMissing));
       if (smp->clock_event || smp->maneuver || smp->predicted) {
         p.resize(74, ' ');
         p += smp->clock_event ? 'E' : ' ';
@@ -181,7 +173,7 @@ void write_sp3(const std::string& path, const Sp3Data& data) {
         const Eigen::Vector3d v = smp->has_velocity ? Eigen::Vector3d(smp->v_ecef_mps * 10.0) : Eigen::Vector3d::Zero();
         s += "V" + id + o.num(v.x(), "velocity") + o.num(v.y(), "velocity") + o.num(v.z(), "velocity") +
              (smp->has_velocity && std::isfinite(smp->clock_rate) ? o.num(smp->clock_rate * 1e10, "clock rate")
-                                                                 : fmt("%14.6f", kMissing)) +
+                                                                 : strprintf("%14.6f", kMissing)) +
              "\n";
       }
     }
