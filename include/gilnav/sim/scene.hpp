@@ -1,0 +1,132 @@
+// Ray-castable urban scene for the simulator (issue 4): axis-aligned boxes (buildings, overpass decks,
+// tunnel walls and roof), vertical cylinders (poles, trees) and a flat ground plane z = ground_z_m.
+//
+// Frame: the route frame "enu0" of include/gilnav/sim/trajectory_generator.hpp (x east, y north, z up,
+// metres, origin = the route origin). The ground is FLAT: the trajectory generator's hills (a few metres)
+// are not followed by the ground, so on a hill the vehicle is above the ground by the hill height.
+//
+// Acceleration: a uniform 2D grid over x/y (cell size grid_cell_m); each cell lists the objects whose
+// x/y footprint overlaps it; a ray walks the cells in order (Amanatides-Woo DDA) and stops as soon as the
+// best hit lies before the exit of the current cell. The ground is tested separately.
+// A ray whose origin is inside (or on the surface of) a solid does not hit that solid.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace gilnav {
+
+enum class SurfaceKind { Ground, Building, Overpass, Tunnel, Pole, Tree };
+std::string to_string(SurfaceKind k);
+
+struct SceneBox {
+  Eigen::Vector3d lo = Eigen::Vector3d::Zero();  // min corner [m]
+  Eigen::Vector3d hi = Eigen::Vector3d::Zero();  // max corner [m]
+  SurfaceKind kind = SurfaceKind::Building;
+};
+
+struct SceneCylinder {  // vertical, closed on top
+  Eigen::Vector2d centre_m = Eigen::Vector2d::Zero();
+  double radius_m = 0.1;
+  double z0_m = 0.0, z1_m = 1.0;  // bottom and top
+  SurfaceKind kind = SurfaceKind::Pole;
+};
+
+struct Hit {
+  double range_m = 0.0;                               // distance along the unit direction
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();    // enu0 [m]
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();   // unit outward normal of the surface hit
+  int object_id = -1;  // kGroundId, box index b, or cylinder index c as kCylinderIdBase + c
+  SurfaceKind kind = SurfaceKind::Ground;
+};
+
+class Scene {
+ public:
+  static constexpr int kGroundId = -1;
+  static constexpr int kCylinderIdBase = 1000000;
+
+  explicit Scene(double ground_z_m = 0.0, double grid_cell_m = 10.0);
+
+  // Adding objects invalidates the grid; cast() then falls back to brute force until build_index().
+  int add_box(const SceneBox& b);  // throws Error for an empty/inverted box
+  int add_cylinder(const SceneCylinder& c);
+  void build_index();
+
+  // First hit along origin + t dir, 1e-9 m < t <= max_range_m (dir need not be unit; it is normalised).
+  std::optional<Hit> cast(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double max_range_m) const;
+  std::optional<Hit> cast_brute_force(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
+                                      double max_range_m) const;
+  // True when the open segment a -> b (minus 1e-6 m at each end) hits nothing.
+  bool line_of_sight(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const;
+  // Specular reflection of a far source in direction sat_dir (unit, receiver -> satellite) off a vertical
+  // box facade (image method): for each facade plane, mirror the receiver, intersect the line from the
+  // image towards sat_dir with the facade rectangle; keep the reflection points with both legs
+  // (receiver -> point, point -> sky along sat_dir) unobstructed; the shortest extra path wins.
+  struct Reflection {
+    Eigen::Vector3d point = Eigen::Vector3d::Zero();
+    Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+    int object_id = -1;
+    double extra_path_m = 0.0;  // reflected minus direct path length
+  };
+  std::optional<Reflection> reflection(const Eigen::Vector3d& receiver, const Eigen::Vector3d& sat_dir,
+                                       double max_distance_m = 300.0) const;
+  // Distance from p to the nearest surface (ground, box faces, cylinder sides/top) [m].
+  double distance_to_surface(const Eigen::Vector3d& p) const;
+
+  double ground_z_m() const { return ground_z_; }
+  const std::vector<SceneBox>& boxes() const { return boxes_; }
+  const std::vector<SceneCylinder>& cylinders() const { return cylinders_; }
+  bool indexed() const { return indexed_; }
+
+ private:
+  bool hit_object(int id, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_max, Hit& h) const;
+  double ground_z_, cell_;
+  std::vector<SceneBox> boxes_;
+  std::vector<SceneCylinder> cylinders_;
+  bool indexed_ = false;
+  Eigen::Vector2d grid_lo_ = Eigen::Vector2d::Zero();
+  int nx_ = 0, ny_ = 0;
+  std::vector<std::vector<int>> cells_;  // object ids per cell, row-major (ix + nx * iy)
+};
+
+// ---- generation (src/sim/scene_generator.cpp) ----
+
+enum class CityDensity { OpenSky, Suburban, DenseHighRise };
+
+struct SceneOptions {
+  CityDensity density = CityDensity::Suburban;
+  std::uint64_t seed = 1;
+  double ground_z_m = -0.5;         // route z = 0 is the vehicle reference (IMU) height at the start
+  double street_width_m = 20.0;     // facade to facade; buildings set back street_width_m / 2
+  double building_length_min_m = 10.0, building_length_max_m = 40.0;  // along the street
+  double building_depth_min_m = 10.0, building_depth_max_m = 30.0;    // away from the street
+  double gap_min_m = 2.0, gap_max_m = 12.0;                           // between buildings
+  // Negative: the density preset (open sky 3-8 m with probability 0.15, suburban 6-15 m with 0.8,
+  // dense high-rise 30-150 m with 0.95).
+  double height_min_m = -1.0, height_max_m = -1.0, building_probability = -1.0;
+  double pole_spacing_m = 25.0;    // street lights on both sides (0 = none)
+  double pole_radius_m = 0.15, pole_height_m = 8.0;
+  double tree_probability = 0.3;   // a tree (cylinder, radius 0.3-0.6 m, 4-10 m) between two poles
+  double kerb_offset_m = 1.5;      // poles/trees stand this far in from the facade line
+  bool tunnel = false;
+  double tunnel_s0_m = 0.0, tunnel_s1_m = 0.0;  // route arc length of the tunnel [s0, s1]
+  double tunnel_height_m = 6.0, tunnel_wall_m = 1.0;
+  bool overpass = false;
+  double overpass_s_m = 0.0, overpass_width_m = 12.0, overpass_clearance_m = 6.0, overpass_deck_m = 1.5;
+  double grid_cell_m = 10.0;
+};
+
+// Throws Error naming the first bad parameter (e.g. "SceneOptions.street_width_m must be > 0").
+void validate(const SceneOptions& opt);
+// City along the route centre line (E, N) [m] (at least two points): buildings on both sides of every
+// leg (axis-aligned footprints pushed out until no corner is nearer than street_width_m / 2 to the route;
+// footprints that would intrude into the street anywhere are dropped), poles/trees, tunnel, overpass.
+// Deterministic for a seed on any platform: std::mt19937_64 (fully specified by the standard) with an
+// explicit mapping u = (x >> 11) * 2^-53 to [0, 1), no std:: distributions. Tunnel walls/roof on a
+// diagonal leg are axis-aligned boxes over <= 2 m pieces (a staircase).
+Scene generate_scene(const std::vector<Eigen::Vector2d>& route_en_m, const SceneOptions& opt);
+
+}  // namespace gilnav

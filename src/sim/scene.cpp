@@ -1,0 +1,309 @@
+// Scene ray casting: slab test (boxes), quadratic (vertical cylinders), plane (ground), uniform 2D grid.
+#include "gilnav/sim/scene.hpp"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "gilnav/core/error.hpp"
+
+namespace gilnav {
+namespace {
+
+constexpr double kTMin = 1e-9;  // hits closer than this to the origin are ignored
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+bool hit_box(const SceneBox& b, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_max, double& t,
+             Eigen::Vector3d& n) {
+  double t_near = -kInf, t_far = kInf;
+  int axis = -1;
+  double sign = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    if (d[k] == 0.0) {
+      if (o[k] < b.lo[k] || o[k] > b.hi[k]) return false;
+      continue;
+    }
+    const double inv = 1.0 / d[k];
+    double ta = (b.lo[k] - o[k]) * inv, tb = (b.hi[k] - o[k]) * inv;
+    if (ta > tb) std::swap(ta, tb);
+    if (ta > t_near) {
+      t_near = ta;
+      axis = k;
+      sign = d[k] > 0.0 ? -1.0 : 1.0;
+    }
+    t_far = std::min(t_far, tb);
+  }
+  if (axis < 0 || t_near > t_far || t_near <= kTMin || t_near > t_max) return false;
+  t = t_near;
+  n = Eigen::Vector3d::Zero();
+  n[axis] = sign;
+  return true;
+}
+
+bool hit_cylinder(const SceneCylinder& c, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_max,
+                  double& t, Eigen::Vector3d& n) {
+  const double ox = o.x() - c.centre_m.x(), oy = o.y() - c.centre_m.y();
+  const double r2 = c.radius_m * c.radius_m;
+  double best = kInf;
+  const double a = d.x() * d.x() + d.y() * d.y();
+  if (a > 0.0) {
+    const double b = ox * d.x() + oy * d.y(), cc = ox * ox + oy * oy - r2;
+    const double disc = b * b - a * cc;
+    if (disc >= 0.0 && cc > 0.0) {
+      const double ts = (-b - std::sqrt(disc)) / a;
+      const double z = o.z() + ts * d.z();
+      if (ts > kTMin && ts <= t_max && z >= c.z0_m && z <= c.z1_m) {
+        best = ts;
+        n = Eigen::Vector3d(ox + ts * d.x(), oy + ts * d.y(), 0.0) / c.radius_m;
+      }
+    }
+  }
+  auto cap = [&](double zc, double nz) {
+    const double tc = (zc - o.z()) / d.z();
+    if (tc <= kTMin || tc > t_max || tc >= best) return;
+    const double px = ox + tc * d.x(), py = oy + tc * d.y();
+    if (px * px + py * py > r2) return;
+    best = tc;
+    n = Eigen::Vector3d(0.0, 0.0, nz);
+  };
+  if (d.z() < 0.0 && o.z() > c.z1_m) cap(c.z1_m, 1.0);
+  if (d.z() > 0.0 && o.z() < c.z0_m) cap(c.z0_m, -1.0);
+  if (best == kInf) return false;
+  t = best;
+  return true;
+}
+
+}  // namespace
+
+std::string to_string(SurfaceKind k) {
+  switch (k) {
+    case SurfaceKind::Ground: return "ground";
+    case SurfaceKind::Building: return "building";
+    case SurfaceKind::Overpass: return "overpass";
+    case SurfaceKind::Tunnel: return "tunnel";
+    case SurfaceKind::Pole: return "pole";
+    case SurfaceKind::Tree: return "tree";
+  }
+  return "unknown";
+}
+
+Scene::Scene(double ground_z_m, double grid_cell_m) : ground_z_(ground_z_m), cell_(grid_cell_m) {
+  if (!(grid_cell_m > 0.0)) throw Error("Scene: grid_cell_m must be > 0");
+}
+
+int Scene::add_box(const SceneBox& b) {
+  if (!((b.hi - b.lo).minCoeff() > 0.0) || !b.lo.allFinite() || !b.hi.allFinite())
+    throw Error("Scene::add_box: the box must have hi > lo on every axis");
+  if (boxes_.size() + 1 >= static_cast<size_t>(kCylinderIdBase)) throw Error("Scene::add_box: too many boxes");
+  boxes_.push_back(b);
+  indexed_ = false;
+  return static_cast<int>(boxes_.size()) - 1;
+}
+
+int Scene::add_cylinder(const SceneCylinder& c) {
+  if (!(c.radius_m > 0.0) || !(c.z1_m > c.z0_m)) throw Error("Scene::add_cylinder: need radius_m > 0 and z1_m > z0_m");
+  cylinders_.push_back(c);
+  indexed_ = false;
+  return kCylinderIdBase + static_cast<int>(cylinders_.size()) - 1;
+}
+
+void Scene::build_index() {
+  cells_.clear();
+  nx_ = ny_ = 0;
+  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> fp;  // footprint per object, in id order
+  std::vector<int> ids;
+  for (size_t i = 0; i < boxes_.size(); ++i) {
+    fp.emplace_back(boxes_[i].lo.head<2>(), boxes_[i].hi.head<2>());
+    ids.push_back(static_cast<int>(i));
+  }
+  for (size_t i = 0; i < cylinders_.size(); ++i) {
+    const Eigen::Vector2d r = Eigen::Vector2d::Constant(cylinders_[i].radius_m);
+    fp.emplace_back(cylinders_[i].centre_m - r, cylinders_[i].centre_m + r);
+    ids.push_back(kCylinderIdBase + static_cast<int>(i));
+  }
+  indexed_ = true;
+  if (fp.empty()) return;
+  Eigen::Vector2d lo = fp[0].first, hi = fp[0].second;
+  for (const auto& f : fp) {
+    lo = lo.cwiseMin(f.first);
+    hi = hi.cwiseMax(f.second);
+  }
+  grid_lo_ = lo;
+  nx_ = std::max(1, static_cast<int>(std::ceil((hi.x() - lo.x()) / cell_)));
+  ny_ = std::max(1, static_cast<int>(std::ceil((hi.y() - lo.y()) / cell_)));
+  cells_.assign(static_cast<size_t>(nx_) * ny_, {});
+  auto clampi = [](int v, int n) { return std::min(std::max(v, 0), n - 1); };
+  for (size_t k = 0; k < fp.size(); ++k) {
+    const int x0 = clampi(static_cast<int>(std::floor((fp[k].first.x() - lo.x()) / cell_)), nx_);
+    const int x1 = clampi(static_cast<int>(std::floor((fp[k].second.x() - lo.x()) / cell_)), nx_);
+    const int y0 = clampi(static_cast<int>(std::floor((fp[k].first.y() - lo.y()) / cell_)), ny_);
+    const int y1 = clampi(static_cast<int>(std::floor((fp[k].second.y() - lo.y()) / cell_)), ny_);
+    for (int iy = y0; iy <= y1; ++iy)
+      for (int ix = x0; ix <= x1; ++ix) cells_[ix + static_cast<size_t>(nx_) * iy].push_back(ids[k]);
+  }
+}
+
+bool Scene::hit_object(int id, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_max, Hit& h) const {
+  double t = 0.0;
+  Eigen::Vector3d n;
+  if (id >= kCylinderIdBase) {
+    const auto& c = cylinders_[id - kCylinderIdBase];
+    if (!hit_cylinder(c, o, d, t_max, t, n)) return false;
+    h.kind = c.kind;
+  } else {
+    const auto& b = boxes_[id];
+    if (!hit_box(b, o, d, t_max, t, n)) return false;
+    h.kind = b.kind;
+  }
+  h.range_m = t;
+  h.normal = n;
+  h.object_id = id;
+  return true;
+}
+
+std::optional<Hit> Scene::cast_brute_force(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
+                                           double max_range_m) const {
+  const Eigen::Vector3d d = dir.normalized();
+  Hit best;
+  best.range_m = kInf;
+  Hit h;
+  for (size_t i = 0; i < boxes_.size(); ++i)
+    if (hit_object(static_cast<int>(i), origin, d, std::min(max_range_m, best.range_m), h)) best = h;
+  for (size_t i = 0; i < cylinders_.size(); ++i)
+    if (hit_object(kCylinderIdBase + static_cast<int>(i), origin, d, std::min(max_range_m, best.range_m), h))
+      best = h;
+  if (d.z() < 0.0 && origin.z() > ground_z_) {
+    const double t = (ground_z_ - origin.z()) / d.z();
+    if (t > kTMin && t <= max_range_m && t < best.range_m) {
+      best.range_m = t;
+      best.normal = Eigen::Vector3d::UnitZ();
+      best.object_id = kGroundId;
+      best.kind = SurfaceKind::Ground;
+    }
+  }
+  if (best.range_m == kInf) return std::nullopt;
+  best.point = origin + best.range_m * d;
+  return best;
+}
+
+std::optional<Hit> Scene::cast(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double max_range_m) const {
+  if (!indexed_) return cast_brute_force(origin, dir, max_range_m);
+  const Eigen::Vector3d d = dir.normalized();
+  Hit best;
+  best.range_m = kInf;
+  // Ground first: it bounds the walk.
+  if (d.z() < 0.0 && origin.z() > ground_z_) {
+    const double t = (ground_z_ - origin.z()) / d.z();
+    if (t > kTMin && t <= max_range_m) {
+      best.range_m = t;
+      best.normal = Eigen::Vector3d::UnitZ();
+      best.object_id = kGroundId;
+      best.kind = SurfaceKind::Ground;
+    }
+  }
+  if (nx_ > 0) {
+    // Clip the ray to the grid rectangle.
+    double t0 = 0.0, t1 = std::min(max_range_m, best.range_m);
+    const double hi[2] = {grid_lo_.x() + nx_ * cell_, grid_lo_.y() + ny_ * cell_};
+    bool inside = true;
+    for (int k = 0; k < 2 && inside; ++k) {
+      if (d[k] == 0.0) {
+        inside = origin[k] >= grid_lo_[k] && origin[k] <= hi[k];
+        continue;
+      }
+      double ta = (grid_lo_[k] - origin[k]) / d[k], tb = (hi[k] - origin[k]) / d[k];
+      if (ta > tb) std::swap(ta, tb);
+      t0 = std::max(t0, ta);
+      t1 = std::min(t1, tb);
+      inside = t0 <= t1;
+    }
+    if (inside) {
+      const Eigen::Vector3d p = origin + t0 * d;
+      int ix = std::min(std::max(static_cast<int>(std::floor((p.x() - grid_lo_.x()) / cell_)), 0), nx_ - 1);
+      int iy = std::min(std::max(static_cast<int>(std::floor((p.y() - grid_lo_.y()) / cell_)), 0), ny_ - 1);
+      const int sx = d.x() > 0.0 ? 1 : -1, sy = d.y() > 0.0 ? 1 : -1;
+      double tnx = kInf, tny = kInf;
+      const double dtx = d.x() != 0.0 ? cell_ / std::abs(d.x()) : kInf;
+      const double dty = d.y() != 0.0 ? cell_ / std::abs(d.y()) : kInf;
+      if (d.x() != 0.0) tnx = (grid_lo_.x() + (ix + (sx > 0 ? 1 : 0)) * cell_ - origin.x()) / d.x();
+      if (d.y() != 0.0) tny = (grid_lo_.y() + (iy + (sy > 0 ? 1 : 0)) * cell_ - origin.y()) / d.y();
+      Hit h;
+      while (true) {
+        for (int id : cells_[ix + static_cast<size_t>(nx_) * iy])
+          if (hit_object(id, origin, d, std::min(max_range_m, best.range_m), h)) best = h;
+        const double t_exit = std::min(std::min(tnx, tny), t1);
+        if (best.range_m <= t_exit || t_exit >= t1) break;
+        if (tnx < tny) {
+          ix += sx;
+          tnx += dtx;
+        } else {
+          iy += sy;
+          tny += dty;
+        }
+        if (ix < 0 || ix >= nx_ || iy < 0 || iy >= ny_) break;
+      }
+    }
+  }
+  if (best.range_m == kInf) return std::nullopt;
+  best.point = origin + best.range_m * d;
+  return best;
+}
+
+bool Scene::line_of_sight(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
+  const Eigen::Vector3d ab = b - a;
+  const double len = ab.norm();
+  if (len <= 2e-6) return true;
+  return !cast(a, ab, len - 1e-6).has_value();
+}
+
+std::optional<Scene::Reflection> Scene::reflection(const Eigen::Vector3d& receiver, const Eigen::Vector3d& sat_dir,
+                                                   double max_distance_m) const {
+  const Eigen::Vector3d s = sat_dir.normalized();
+  std::optional<Reflection> best;
+  for (size_t i = 0; i < boxes_.size(); ++i) {
+    const SceneBox& b = boxes_[i];
+    for (int axis = 0; axis < 2; ++axis) {
+      for (int side = 0; side < 2; ++side) {
+        Eigen::Vector3d n = Eigen::Vector3d::Zero();
+        n[axis] = side ? 1.0 : -1.0;
+        const double plane = side ? b.hi[axis] : b.lo[axis];
+        const double dist = n[axis] * (receiver[axis] - plane);  // receiver height above the facade plane
+        const double ns = n.dot(s);
+        if (dist <= 0.0 || ns <= 1e-9) continue;
+        Eigen::Vector3d image = receiver;
+        image[axis] -= 2.0 * n[axis] * dist;
+        const Eigen::Vector3d p = image + (dist / ns) * s;
+        const int other = 1 - axis;
+        if (p[other] < b.lo[other] || p[other] > b.hi[other] || p.z() < b.lo.z() || p.z() > b.hi.z()) continue;
+        const Eigen::Vector3d rp = p - receiver;
+        if (rp.norm() > max_distance_m) continue;
+        const double extra = rp.norm() - rp.dot(s);
+        if (best && extra >= best->extra_path_m) continue;
+        const Eigen::Vector3d p_out = p + 1e-6 * n;
+        if (!line_of_sight(receiver, p_out) || cast(p_out, s, 1e4)) continue;
+        best = Reflection{p, n, static_cast<int>(i), extra};
+      }
+    }
+  }
+  return best;
+}
+
+double Scene::distance_to_surface(const Eigen::Vector3d& p) const {
+  double best = std::abs(p.z() - ground_z_);
+  for (const auto& b : boxes_) {
+    const Eigen::Vector3d out = (b.lo - p).cwiseMax(p - b.hi).cwiseMax(0.0);
+    const double d = out.isZero(0.0) ? std::min((p - b.lo).minCoeff(), (b.hi - p).minCoeff()) : out.norm();
+    best = std::min(best, d);
+  }
+  for (const auto& c : cylinders_) {
+    const double q = (p.head<2>() - c.centre_m).norm();
+    const double side = std::hypot(q - c.radius_m, std::clamp(p.z(), c.z0_m, c.z1_m) - p.z());
+    const double rq = std::max(q - c.radius_m, 0.0);
+    const double top = std::hypot(rq, p.z() - c.z1_m), bottom = std::hypot(rq, p.z() - c.z0_m);
+    best = std::min({best, side, top, bottom});
+  }
+  return best;
+}
+
+}  // namespace gilnav

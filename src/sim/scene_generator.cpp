@@ -1,0 +1,240 @@
+// City generation along a route: buildings, poles/trees, tunnel, overpass (see scene.hpp).
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <string>
+
+#include "gilnav/core/error.hpp"
+#include "gilnav/sim/scene.hpp"
+
+namespace gilnav {
+namespace {
+
+// Uniform [0, 1) from the 53 high bits: identical on every standard library.
+double uniform01(std::mt19937_64& g) { return static_cast<double>(g() >> 11) * 0x1.0p-53; }
+double uniform(std::mt19937_64& g, double a, double b) { return a + (b - a) * uniform01(g); }
+
+struct Polyline {
+  std::vector<Eigen::Vector2d> p;
+  std::vector<double> s;  // cumulative arc length
+  double length() const { return s.back(); }
+  // Point and unit tangent at arc length x (clamped to the route).
+  void at(double x, Eigen::Vector2d& c, Eigen::Vector2d& t) const {
+    x = std::clamp(x, 0.0, length());
+    size_t i = std::upper_bound(s.begin(), s.end(), x) - s.begin();
+    i = std::min(std::max<size_t>(i, 1), p.size() - 1);
+    t = (p[i] - p[i - 1]).normalized();
+    c = p[i - 1] + (x - s[i - 1]) * t;
+  }
+};
+
+double point_segment_distance(const Eigen::Vector2d& q, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  const Eigen::Vector2d ab = b - a;
+  const double u = std::clamp((q - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+  return (a + u * ab - q).norm();
+}
+
+// Distance between a segment and an axis-aligned rectangle (0 when they touch or overlap).
+double segment_rect_distance(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& lo,
+                             const Eigen::Vector2d& hi) {
+  // Overlap test: clip the segment against the rectangle (Liang-Barsky).
+  double t0 = 0.0, t1 = 1.0;
+  const Eigen::Vector2d d = b - a;
+  bool hit = true;
+  for (int k = 0; k < 2 && hit; ++k) {
+    if (d[k] == 0.0) {
+      hit = a[k] >= lo[k] && a[k] <= hi[k];
+      continue;
+    }
+    double ta = (lo[k] - a[k]) / d[k], tb = (hi[k] - a[k]) / d[k];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+    hit = t0 <= t1;
+  }
+  if (hit) return 0.0;
+  auto rect_dist = [&](const Eigen::Vector2d& q) { return (lo - q).cwiseMax(q - hi).cwiseMax(0.0).norm(); };
+  double best = std::min(rect_dist(a), rect_dist(b));
+  const Eigen::Vector2d corners[4] = {lo, {hi.x(), lo.y()}, hi, {lo.x(), hi.y()}};
+  for (const auto& c : corners) best = std::min(best, point_segment_distance(c, a, b));
+  return best;
+}
+
+double rect_route_distance(const Polyline& r, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) {
+  double best = std::numeric_limits<double>::infinity();
+  for (size_t i = 1; i < r.p.size(); ++i) best = std::min(best, segment_rect_distance(r.p[i - 1], r.p[i], lo, hi));
+  return best;
+}
+
+double point_route_distance(const Polyline& r, const Eigen::Vector2d& q) {
+  double best = std::numeric_limits<double>::infinity();
+  for (size_t i = 1; i < r.p.size(); ++i) best = std::min(best, point_segment_distance(q, r.p[i - 1], r.p[i]));
+  return best;
+}
+
+// Axis-aligned bound of an oriented rectangle: centre c, unit tangent t, half length a (along t), half width b.
+void oriented_aabb(const Eigen::Vector2d& c, const Eigen::Vector2d& t, double a, double b, Eigen::Vector2d& lo,
+                   Eigen::Vector2d& hi) {
+  const Eigen::Vector2d n(-t.y(), t.x());
+  const Eigen::Vector2d h(a * std::abs(t.x()) + b * std::abs(n.x()), a * std::abs(t.y()) + b * std::abs(n.y()));
+  lo = c - h;
+  hi = c + h;
+}
+
+void require(bool ok, const char* name, const char* rule) {
+  if (!ok) throw Error(std::string("SceneOptions.") + name + " " + rule);
+}
+
+}  // namespace
+
+void validate(const SceneOptions& o) {
+  require(o.street_width_m > 0.0 && std::isfinite(o.street_width_m), "street_width_m", "must be > 0");
+  require(std::isfinite(o.ground_z_m), "ground_z_m", "must be finite");
+  require(o.building_length_min_m > 0.0, "building_length_min_m", "must be > 0");
+  require(o.building_length_max_m >= o.building_length_min_m, "building_length_max_m", "must be >= building_length_min_m");
+  require(o.building_depth_min_m > 0.0, "building_depth_min_m", "must be > 0");
+  require(o.building_depth_max_m >= o.building_depth_min_m, "building_depth_max_m", "must be >= building_depth_min_m");
+  require(o.gap_min_m >= 0.0, "gap_min_m", "must be >= 0");
+  require(o.gap_max_m >= o.gap_min_m, "gap_max_m", "must be >= gap_min_m");
+  if (o.height_min_m >= 0.0 || o.height_max_m >= 0.0) {
+    require(o.height_min_m > 0.0, "height_min_m", "must be > 0 (or both heights negative for the preset)");
+    require(o.height_max_m >= o.height_min_m, "height_max_m", "must be >= height_min_m");
+  }
+  require(o.building_probability <= 1.0, "building_probability", "must be <= 1 (negative for the preset)");
+  require(o.pole_spacing_m >= 0.0, "pole_spacing_m", "must be >= 0");
+  require(o.pole_radius_m > 0.0, "pole_radius_m", "must be > 0");
+  require(o.pole_height_m > 0.0, "pole_height_m", "must be > 0");
+  require(o.tree_probability >= 0.0 && o.tree_probability <= 1.0, "tree_probability", "must be in [0, 1]");
+  require(o.kerb_offset_m >= 0.0 && o.kerb_offset_m < o.street_width_m / 2, "kerb_offset_m",
+          "must be in [0, street_width_m / 2)");
+  if (o.tunnel) {
+    require(o.tunnel_s1_m > o.tunnel_s0_m && o.tunnel_s0_m >= 0.0, "tunnel_s1_m", "must be > tunnel_s0_m >= 0");
+    require(o.tunnel_height_m > 0.0, "tunnel_height_m", "must be > 0");
+    require(o.tunnel_wall_m > 0.0, "tunnel_wall_m", "must be > 0");
+  }
+  if (o.overpass) {
+    require(o.overpass_s_m >= 0.0, "overpass_s_m", "must be >= 0");
+    require(o.overpass_width_m > 0.0, "overpass_width_m", "must be > 0");
+    require(o.overpass_clearance_m > 0.0, "overpass_clearance_m", "must be > 0");
+    require(o.overpass_deck_m > 0.0, "overpass_deck_m", "must be > 0");
+  }
+  require(o.grid_cell_m > 0.0, "grid_cell_m", "must be > 0");
+}
+
+Scene generate_scene(const std::vector<Eigen::Vector2d>& route_en_m, const SceneOptions& opt) {
+  validate(opt);
+  Polyline r;
+  for (const auto& q : route_en_m) {
+    if (!q.allFinite()) throw Error("generate_scene: route point is not finite");
+    if (!r.p.empty() && (q - r.p.back()).norm() < 1e-6) continue;
+    r.s.push_back(r.p.empty() ? 0.0 : r.s.back() + (q - r.p.back()).norm());
+    r.p.push_back(q);
+  }
+  if (r.p.size() < 2) throw Error("generate_scene: the route needs at least two distinct points");
+
+  double hmin = opt.height_min_m, hmax = opt.height_max_m, prob = opt.building_probability;
+  const double preset[3][3] = {{3.0, 8.0, 0.15}, {6.0, 15.0, 0.8}, {30.0, 150.0, 0.95}};
+  const auto& pr = preset[static_cast<int>(opt.density)];
+  if (hmin < 0.0) {
+    hmin = pr[0];
+    hmax = pr[1];
+  }
+  if (prob < 0.0) prob = pr[2];
+
+  std::mt19937_64 rng(opt.seed);
+  Scene scene(opt.ground_z_m, opt.grid_cell_m);
+  const double half_w = opt.street_width_m / 2.0, g = opt.ground_z_m;
+  auto in_tunnel = [&](double s0, double s1) { return opt.tunnel && s1 >= opt.tunnel_s0_m && s0 <= opt.tunnel_s1_m; };
+
+  // Buildings, each side walked separately along the whole route.
+  for (int side = -1; side <= 1; side += 2) {
+    double s = uniform(rng, 0.0, opt.gap_max_m);
+    while (s < r.length()) {
+      const double len = uniform(rng, opt.building_length_min_m, opt.building_length_max_m);
+      const double depth = uniform(rng, opt.building_depth_min_m, opt.building_depth_max_m);
+      const double height = uniform(rng, hmin, hmax);
+      const bool present = uniform01(rng) < prob;
+      const double gap = uniform(rng, opt.gap_min_m, opt.gap_max_m);
+      Eigen::Vector2d c, t;
+      r.at(s + len / 2, c, t);
+      const Eigen::Vector2d n = side * Eigen::Vector2d(-t.y(), t.x());  // side -1: right, +1: left
+      // Footprint half sizes: length along the dominant axis of the tangent.
+      const bool x_major = std::abs(t.x()) >= std::abs(t.y());
+      const Eigen::Vector2d h = x_major ? Eigen::Vector2d(len / 2, depth / 2) : Eigen::Vector2d(depth / 2, len / 2);
+      const double support = h.x() * std::abs(n.x()) + h.y() * std::abs(n.y());
+      const Eigen::Vector2d centre = c + (half_w + support + 1e-3) * n;
+      const Eigen::Vector2d lo = centre - h, hi = centre + h;
+      const double along = 2.0 * (h.x() * std::abs(t.x()) + h.y() * std::abs(t.y()));
+      if (present && !in_tunnel(s, s + along) && rect_route_distance(r, lo, hi) >= half_w)
+        scene.add_box({Eigen::Vector3d(lo.x(), lo.y(), g), Eigen::Vector3d(hi.x(), hi.y(), g + height),
+                       SurfaceKind::Building});
+      s += along + gap;
+    }
+  }
+
+  // Poles on both sides, a tree between two poles with tree_probability.
+  if (opt.pole_spacing_m > 0.0) {
+    const double off = half_w - opt.kerb_offset_m;
+    for (int side = -1; side <= 1; side += 2) {
+      for (double s = opt.pole_spacing_m / 2; s < r.length(); s += opt.pole_spacing_m) {
+        const bool tree = uniform01(rng) < opt.tree_probability;
+        const double tr = uniform(rng, 0.3, 0.6), th = uniform(rng, 4.0, 10.0);
+        for (int k = 0; k < 2; ++k) {
+          const double sk = s + k * opt.pole_spacing_m / 2;
+          if (k == 1 && !tree) continue;
+          if (sk >= r.length() || in_tunnel(sk - 1.0, sk + 1.0)) continue;
+          Eigen::Vector2d c, t;
+          r.at(sk, c, t);
+          const Eigen::Vector2d q = c + side * off * Eigen::Vector2d(-t.y(), t.x());
+          const double rad = k == 0 ? opt.pole_radius_m : tr;
+          if (point_route_distance(r, q) < off - 1e-6) continue;  // would stand in the street at a corner
+          scene.add_cylinder({q, rad, g, g + (k == 0 ? opt.pole_height_m : th),
+                              k == 0 ? SurfaceKind::Pole : SurfaceKind::Tree});
+        }
+      }
+    }
+  }
+
+  // Tunnel: walls at +-half_w and a roof, as axis-aligned boxes over pieces of <= 2 m (one per leg piece
+  // when the leg is axis-aligned).
+  if (opt.tunnel) {
+    const double s1 = std::min(opt.tunnel_s1_m, r.length()), wall = opt.tunnel_wall_m;
+    for (size_t i = 1; i < r.p.size(); ++i) {
+      const double a = std::max(opt.tunnel_s0_m, r.s[i - 1]), b = std::min(s1, r.s[i]);
+      if (b <= a) continue;
+      const Eigen::Vector2d t = (r.p[i] - r.p[i - 1]).normalized();
+      const bool axis = std::abs(t.x()) < 1e-12 || std::abs(t.y()) < 1e-12;
+      const int pieces = axis ? 1 : static_cast<int>(std::ceil((b - a) / 2.0));
+      const double step = (b - a) / pieces;
+      const Eigen::Vector2d n(-t.y(), t.x());
+      for (int k = 0; k < pieces; ++k) {
+        const Eigen::Vector2d c = r.p[i - 1] + (a - r.s[i - 1] + (k + 0.5) * step) * t;
+        Eigen::Vector2d lo, hi;
+        for (int side = -1; side <= 1; side += 2) {
+          oriented_aabb(c + side * (half_w + wall / 2) * n, t, step / 2, wall / 2, lo, hi);
+          scene.add_box({Eigen::Vector3d(lo.x(), lo.y(), g), Eigen::Vector3d(hi.x(), hi.y(), g + opt.tunnel_height_m),
+                         SurfaceKind::Tunnel});
+        }
+        oriented_aabb(c, t, step / 2, half_w + wall, lo, hi);
+        scene.add_box({Eigen::Vector3d(lo.x(), lo.y(), g + opt.tunnel_height_m),
+                       Eigen::Vector3d(hi.x(), hi.y(), g + opt.tunnel_height_m + wall), SurfaceKind::Tunnel});
+      }
+    }
+  }
+
+  // Overpass: a deck across the route at overpass_s_m, reaching a street width beyond each facade line.
+  if (opt.overpass) {
+    Eigen::Vector2d c, t, lo, hi;
+    r.at(opt.overpass_s_m, c, t);
+    oriented_aabb(c, t, opt.overpass_width_m / 2, 1.5 * opt.street_width_m, lo, hi);
+    scene.add_box({Eigen::Vector3d(lo.x(), lo.y(), g + opt.overpass_clearance_m),
+                   Eigen::Vector3d(hi.x(), hi.y(), g + opt.overpass_clearance_m + opt.overpass_deck_m),
+                   SurfaceKind::Overpass});
+  }
+  scene.build_index();
+  return scene;
+}
+
+}  // namespace gilnav
