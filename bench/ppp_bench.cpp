@@ -120,7 +120,8 @@ EsbcData& data() {
 }
 
 std::unique_ptr<gilnav::PppFilter> make_filter(const EsbcData& d) {
-  return std::make_unique<gilnav::PppFilter>(d.rc.ppp, d.rc.signals, *d.products.precise_source, d.products, *d.header,
+  return std::make_unique<gilnav::PppFilter>(d.rc.ppp, d.rc.signals, *d.products.precise_source, d.products.antennas.get(),
+                                              d.products.biases.get(), *d.header,
                                              d.rc.run.mode == "ppp_static");
 }
 

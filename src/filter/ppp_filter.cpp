@@ -11,7 +11,6 @@
 #include "gilnav/io/antex.hpp"
 #include "gilnav/io/code_bias.hpp"
 #include "gilnav/io/rinex_obs.hpp"
-#include "gilnav/pipeline/gnss_products.hpp"
 
 namespace gilnav {
 namespace {
@@ -64,12 +63,12 @@ struct PppFilter::SatTrack {
 };
 
 PppFilter::PppFilter(const PppOptions& opt, const SignalPriorities& signals, const SatelliteSource& source,
-                     const GnssProducts& products, const RinexObsHeader& header, bool static_mode)
+                     const AntennaSet* antennas, const BiasSet* biases, const RinexObsHeader& header, bool static_mode)
     : opt_(opt),
       signals_(signals),
       source_(source),
-      biases_(products.biases.get()),
-      model_(opt.model, products.antennas.get(), header.antenna_type, header.antenna_delta_hen_m),
+      biases_(biases),
+      model_(opt.model, antennas, header.antenna_type, header.antenna_delta_hen_m),
       static_mode_(static_mode),
       gate_(opt.gate_probability),
       state_(kCapacity),

@@ -62,7 +62,8 @@ RunSummary run_gnss_replay(const RunConfig& cfg, const std::string& config_yaml,
 
   SppSolver spp(cfg.spp, cfg.signals, *products.broadcast_source, products.klobuchar);
   std::unique_ptr<PppFilter> filter;
-  if (ppp) filter = std::make_unique<PppFilter>(cfg.ppp, cfg.signals, *products.precise_source, products, reader.header(), cfg.run.mode == "ppp_static");
+  if (ppp) filter = std::make_unique<PppFilter>(cfg.ppp, cfg.signals, *products.precise_source, products.antennas.get(),
+                                                products.biases.get(), reader.header(), cfg.run.mode == "ppp_static");
 
   Trajectory traj;
   traj.source = out_dir + "/trajectory.csv";

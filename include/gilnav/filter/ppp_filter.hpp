@@ -28,7 +28,7 @@ namespace gilnav {
 class Config;
 class SatelliteSource;
 class BiasSet;
-struct GnssProducts;
+class AntennaSet;
 struct RinexObsHeader;
 struct SppSolution;
 
@@ -64,8 +64,9 @@ struct PppOptions {
 
 class PppFilter {
  public:
-  PppFilter(const PppOptions& opt, const SignalPriorities& signals, const SatelliteSource& source, const GnssProducts& products,
-            const RinexObsHeader& header, bool static_mode);
+  // antennas and biases may be null (no antenna model / no code biases); they must outlive the filter.
+  PppFilter(const PppOptions& opt, const SignalPriorities& signals, const SatelliteSource& source, const AntennaSet* antennas,
+            const BiasSet* biases, const RinexObsHeader& header, bool static_mode);
   ~PppFilter();
 
   // One epoch; spp: a single-point solution of the same epoch (initialisation and clock priors), may
