@@ -12,27 +12,19 @@
 #include "gilnav/core/strings.hpp"
 #include "gilnav/io/product_writers.hpp"
 
+#include "rinex_text.hpp"
+
 namespace gilnav {
 
 namespace {
 
+using rinex_text::col;
+using rinex_text::header_line;
+using rinex_text::current_date_utc;
 
-std::string col(const std::string& s, size_t width) {
-  std::string r = s.substr(0, width);
-  r.resize(width, ' ');
-  return r;
-}
 
-std::string header_line(const std::string& content, const char* label) { return col(content, 60) + label + "\n"; }
 
-std::string current_date_utc() {
-  const std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y%m%d %H%M%S UTC", &tm);
-  return buf;
-}
+
 
 struct Rec {
   int64_t sec;

@@ -8,17 +8,17 @@
 
 #include "gilnav/core/error.hpp"
 
+#include "rinex_text.hpp"
+
 namespace gilnav {
 
 namespace {
 
-std::string col(const std::string& s, size_t width) {
-  std::string r = s.substr(0, width);
-  r.resize(width, ' ');
-  return r;
-}
+using rinex_text::col;
+using rinex_text::header_line;
+using rinex_text::current_date_utc;
 
-std::string header_line(const std::string& content, const char* label) { return col(content, 60) + label + "\n"; }
+
 
 // D19.12 (written with 'E'): 19 characters, 13 significant digits.
 std::string d19(double v) {
@@ -75,14 +75,6 @@ CalendarTime epoch_in_system(GnssSystem sys, const GpsTime& t) {
   }
 }
 
-std::string current_date_utc() {
-  const std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y%m%d %H%M%S UTC", &tm);
-  return buf;
-}
 
 void klobuchar_lines(std::string& s, const KlobucharCoefficients& k, const char* a_name, const char* b_name) {
   if (!k.valid) return;

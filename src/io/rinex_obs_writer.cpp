@@ -11,19 +11,18 @@
 #include "gilnav/core/error.hpp"
 #include "gilnav/core/strings.hpp"
 
+#include "rinex_text.hpp"
+
 namespace gilnav {
 
 namespace {
 
+using rinex_text::col;
+using rinex_text::header_line;
+using rinex_text::current_date_utc;
 
-// Text of exactly `width` characters (left-justified, cut when longer).
-std::string col(const std::string& s, size_t width) {
-  std::string r = s.substr(0, width);
-  r.resize(width, ' ');
-  return r;
-}
 
-std::string header_line(const std::string& content, const char* label) { return col(content, 60) + label + "\n"; }
+
 
 std::string rtrim(std::string s) {
   while (!s.empty() && s.back() == ' ') s.pop_back();
@@ -58,14 +57,6 @@ CalendarTime calendar_whole(const GpsTime& whole, RinexTimeSystem ts) {
   }
 }
 
-std::string current_date_utc() {
-  const std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y%m%d %H%M%S UTC", &tm);
-  return buf;
-}
 
 std::string time_line(const CalendarTime& c, RinexTimeSystem ts, const char* label) {
   return header_line(strprintf("%6d%6d%6d%6d%6d%13.7f     %s", c.year, c.month, c.day, c.hour, c.minute, c.second,

@@ -11,16 +11,15 @@
 #include "gilnav/core/strings.hpp"
 #include "gilnav/io/product_writers.hpp"
 
+#include "rinex_text.hpp"
+
 namespace gilnav {
 
 namespace {
 
+using rinex_text::col;
 
-std::string col(const std::string& s, size_t width) {
-  std::string r = s.substr(0, width);
-  r.resize(width, ' ');
-  return r;
-}
+
 
 constexpr double kMissing = 999999.999999;
 
