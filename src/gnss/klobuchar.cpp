@@ -1,6 +1,8 @@
 // Klobuchar model, IS-GPS-200 20.3.3.5.2.5 (figure 20-4). Angles inside are in semicircles.
 #include "gilnav/gnss/klobuchar.hpp"
 
+#include "gilnav/gnss/signals.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -10,7 +12,6 @@ namespace gilnav {
 
 double klobuchar_delay_l1_m(const std::array<double, 4>& alpha, const std::array<double, 4>& beta,
                             double lat_rad, double lon_rad, double az_rad, double el_rad, const GpsTime& t) {
-  constexpr double kC = 299792458.0;
   const double el = std::max(el_rad, 0.0) / kPi;  // semicircles
   const double phi_u = lat_rad / kPi;
   const double lam_u = lon_rad / kPi;
@@ -30,7 +31,7 @@ double klobuchar_delay_l1_m(const std::array<double, 4>& alpha, const std::array
   const double x = 2.0 * kPi * (t_local - 50400.0) / per;  // phase [rad]
   double delay_s = 5e-9;
   if (std::fabs(x) < 1.57) delay_s += amp * (1.0 - x * x / 2.0 + x * x * x * x / 24.0);
-  return kC * f * delay_s;
+  return kSpeedOfLightMps * f * delay_s;
 }
 
 }  // namespace gilnav

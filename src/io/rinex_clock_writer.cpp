@@ -4,12 +4,12 @@
 #include <cstdarg>
 #include <cstdio>
 #include <ctime>
-#include <fstream>
 #include <set>
 #include <tuple>
 
 #include "gilnav/core/error.hpp"
 #include "gilnav/core/strings.hpp"
+#include "gilnav/io/text_file.hpp"
 #include "gilnav/io/product_writers.hpp"
 
 #include "rinex_text.hpp"
@@ -113,13 +113,7 @@ void write_rinex_clock(const std::string& path, const RinexClockData& data) {
     s += "\n";
   }
 
-  std::ofstream out(path, std::ios::out | std::ios::trunc);
-  if (!out) throw Error("cannot open '" + path + "' for writing");
-  out << s;
-  out.flush();
-  if (!out) throw Error("write failure in '" + path + "'");
-  out.close();
-  if (out.fail()) throw Error("write failure in '" + path + "' (close)");
+  write_text_file(path, s);
 }
 
 }  // namespace gilnav

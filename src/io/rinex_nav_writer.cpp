@@ -4,9 +4,9 @@
 #include <cmath>
 #include <cstdio>
 #include <ctime>
-#include <fstream>
 
 #include "gilnav/core/error.hpp"
+#include "gilnav/io/text_file.hpp"
 
 #include "rinex_text.hpp"
 
@@ -164,13 +164,7 @@ void write_rinex_nav(const std::string& path, const RinexNavData& data) {
     w.orbit(g.p_pz90_m.z() * 1e-3, g.v_pz90_m_s.z() * 1e-3, g.a_lunisolar_m_s2.z() * 1e-3, g.age_days);
   }
 
-  std::ofstream out(path, std::ios::out | std::ios::trunc);
-  if (!out) throw Error("cannot open '" + path + "' for writing");
-  out << s;
-  out.flush();
-  if (!out) throw Error("write failure in '" + path + "'");
-  out.close();
-  if (out.fail()) throw Error("write failure in '" + path + "' (close)");
+  write_text_file(path, s);
 }
 
 }  // namespace gilnav

@@ -4,11 +4,11 @@
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
-#include <fstream>
 #include <set>
 
 #include "gilnav/core/error.hpp"
 #include "gilnav/core/strings.hpp"
+#include "gilnav/io/text_file.hpp"
 #include "gilnav/io/product_writers.hpp"
 
 #include "rinex_text.hpp"
@@ -179,13 +179,7 @@ void write_sp3(const std::string& path, const Sp3Data& data) {
   }
   s += "EOF\n";
 
-  std::ofstream out(path, std::ios::out | std::ios::trunc);
-  if (!out) throw Error("cannot open '" + path + "' for writing");
-  out << s;
-  out.flush();
-  if (!out) throw Error("write failure in '" + path + "'");
-  out.close();
-  if (out.fail()) throw Error("write failure in '" + path + "' (close)");
+  write_text_file(path, s);
 }
 
 }  // namespace gilnav

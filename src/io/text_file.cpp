@@ -2,6 +2,7 @@
 
 #include <zlib.h>
 
+#include <cstdio>
 #include <cstring>
 #include <vector>
 
@@ -78,6 +79,14 @@ std::string read_text_file(const std::string& path) {
     all += '\n';
   }
   return all;
+}
+
+void write_text_file(const std::string& path, const std::string& text) {
+  FILE* f = std::fopen(path.c_str(), "wb");
+  if (!f) throw Error("cannot open '" + path + "' for writing (" + std::strerror(errno) + ")");
+  const bool written = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+  const bool closed = std::fclose(f) == 0;
+  if (!written || !closed) throw Error("write failure in '" + path + "'");
 }
 
 }  // namespace gilnav

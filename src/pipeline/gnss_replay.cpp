@@ -11,6 +11,7 @@
 #include "gilnav/filter/spp.hpp"
 #include "gilnav/gnss/ephemeris.hpp"
 #include "gilnav/io/rinex_obs.hpp"
+#include "gilnav/io/text_file.hpp"
 #include "gilnav/io/trajectory.hpp"
 #include "gilnav/pipeline/gnss_products.hpp"
 #include "gilnav/pipeline/run_config.hpp"
@@ -49,12 +50,7 @@ RunSummary run_gnss_replay(const RunConfig& cfg, const std::string& config_yaml,
   sum.mode = cfg.run.mode;
   if (cfg.input.obs.empty()) throw Error("input.obs: no observation file given");
   std::filesystem::create_directories(out_dir);
-  {
-    FILE* f = std::fopen((out_dir + "/config_used.yaml").c_str(), "w");
-    if (!f) throw Error(out_dir + ": cannot write config_used.yaml");
-    std::fputs(config_yaml.c_str(), f);
-    std::fclose(f);
-  }
+  write_text_file(out_dir + "/config_used.yaml", config_yaml);
   const bool ppp = cfg.run.mode != "spp";
   GnssProducts products = GnssProducts::load(cfg.input, ppp);
   RinexObsReader reader(cfg.input.obs);

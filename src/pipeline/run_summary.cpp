@@ -1,7 +1,6 @@
-#include <cstdio>
 #include <nlohmann/json.hpp>
 
-#include "gilnav/core/error.hpp"
+#include "gilnav/io/text_file.hpp"
 #include "gilnav/pipeline/gnss_replay.hpp"
 
 namespace gilnav {
@@ -19,11 +18,7 @@ void write_run_summary(const std::string& path, const RunSummary& s) {
   j["warnings"] = s.warnings;
   j["wall_time_s"] = s.wall_time_s;
   j["read_time_s"] = s.read_time_s;
-  FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) throw Error(path + ": cannot open for writing");
-  const std::string text = j.dump(2) + "\n";
-  std::fputs(text.c_str(), f);
-  std::fclose(f);
+  write_text_file(path, j.dump(2) + "\n");
 }
 
 }  // namespace gilnav

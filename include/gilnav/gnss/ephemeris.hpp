@@ -22,13 +22,14 @@
 
 #include "gilnav/core/satellite.hpp"
 #include "gilnav/core/time.hpp"
+#include "gilnav/gnss/signals.hpp"
 #include "gilnav/io/rinex_nav.hpp"
 
 namespace gilnav {
 
 // Constants of the broadcast models (ICD values).
 namespace broadcast {
-constexpr double kC = 299792458.0;           // speed of light [m/s]
+constexpr double kC = kSpeedOfLightMps;       // speed of light [m/s]
 constexpr double kGmGps = 3.986005e14;       // IS-GPS-200 (also QZSS) [m^3/s^2]
 constexpr double kGmGalileo = 3.986004418e14;
 constexpr double kGmBeidou = 3.986004418e14; // CGCS2000

@@ -31,4 +31,8 @@ class TextFile {
 // Whole file (decompressed when gzip) as one string. Throws like TextFile.
 std::string read_text_file(const std::string& path);
 
+// Writes (replaces) a file with `text`. Throws Error naming the path when it cannot be opened, written
+// or closed (a full disk is an error, not a silently short file).
+void write_text_file(const std::string& path, const std::string& text);
+
 }  // namespace gilnav
