@@ -133,7 +133,7 @@ TEST(LidarSim, WritesPcdScansAndIndex) {
   const int k = w.cruising_scan();
   const auto entries = write_lidar_scans(sim, dir.string(), k, 2);
   ASSERT_EQ(entries.size(), 2u);
-  const auto idx = read_scan_index_csv((dir / "scan_index.csv").string());
+  const auto idx = read_scan_index_csv((dir / "index.csv").string());
   ASSERT_EQ(idx.size(), 2u);
   EXPECT_EQ(idx[0].file, "scan_" + std::string(6 - std::to_string(k).size(), '0') + std::to_string(k) + ".pcd");
   EXPECT_NEAR(idx[1].tow_s - idx[0].tow_s, 0.1, 1e-6);

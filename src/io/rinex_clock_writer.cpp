@@ -39,7 +39,7 @@ struct Rec {
 
 }  // namespace
 
-void write_rinex_clock(const std::string& path, const RinexClockData& data) {
+void write_rinex_clock(const std::string& path, const RinexClockData& data, const std::string& creation_date) {
   const auto fail = [&](const std::string& what) { throw Error("'" + path + "': " + what); };
   std::vector<SatId> sats;
   std::set<GnssSystem> systems;
@@ -73,7 +73,8 @@ void write_rinex_clock(const std::string& path, const RinexClockData& data) {
   const char sys = systems.size() == 1 ? system_letter(*systems.begin()) : 'M';
   s += header_line(strprintf("%9.2f", 3.00) + std::string(11, ' ') + col("C", 20) + std::string(1, sys),
                    "RINEX VERSION / TYPE");
-  s += header_line(col("gilnav", 20) + col("", 20) + col(current_date_utc(), 20), "PGM / RUN BY / DATE");
+  s += header_line(col("gilnav", 20) + col("", 20) + col(creation_date.empty() ? current_date_utc() : creation_date, 20),
+                   "PGM / RUN BY / DATE");
   for (const auto& l : data.header.pcvs_applied) s += header_line(l, "SYS / PCVS APPLIED");
   for (const auto& l : data.header.dcbs_applied) s += header_line(l, "SYS / DCBS APPLIED");
   s += header_line("   GPS", "TIME SYSTEM ID");

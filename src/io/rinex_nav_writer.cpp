@@ -89,12 +89,13 @@ void klobuchar_lines(std::string& s, const KlobucharCoefficients& k, const char*
 
 }  // namespace
 
-void write_rinex_nav(const std::string& path, const RinexNavData& data) {
+void write_rinex_nav(const std::string& path, const RinexNavData& data, const std::string& creation_date) {
   Writer w{path, {}};
   std::string& s = w.s;
   const RinexNavHeader& h = data.header;
   s += header_line("     3.04           N: GNSS NAV DATA    M: MIXED", "RINEX VERSION / TYPE");
-  s += header_line(col("gilnav", 20) + col("", 20) + col(current_date_utc(), 20), "PGM / RUN BY / DATE");
+  s += header_line(col("gilnav", 20) + col("", 20) + col(creation_date.empty() ? current_date_utc() : creation_date, 20),
+                   "PGM / RUN BY / DATE");
   if (h.galileo_nequick.valid) {
     std::string l = "GAL  ";
     for (int j = 0; j < 3; ++j) l += d12(h.galileo_nequick.ai[j]);

@@ -163,7 +163,7 @@ std::vector<ScanIndexEntry> write_lidar_scans(const LidarSimulator& sim, const s
     write_pcd_binary(dir + "/" + name, s.to_pcd_points());
     entries.push_back({k, s.start_time.week(), s.start_time.tow(), name});
   }
-  write_scan_index_csv(dir + "/scan_index.csv", entries);
+  write_scan_index_csv(dir + "/index.csv", entries);
   return entries;
 }
 

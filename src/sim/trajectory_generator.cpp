@@ -378,6 +378,18 @@ std::vector<double> TrajectoryGenerator::curvature_joins_s() const {
   return out;
 }
 
+std::vector<std::pair<double, double>> TrajectoryGenerator::straight_sections_s() const {
+  std::vector<std::pair<double, double>> out;
+  for (const CurvPiece& p : curv_) {
+    if (p.k0 != 0.0 || p.k1 != 0.0) continue;
+    if (!out.empty() && std::abs(out.back().second - p.s0) < 1e-9)
+      out.back().second = p.s0 + p.len;
+    else
+      out.emplace_back(p.s0, p.s0 + p.len);
+  }
+  return out;
+}
+
 std::vector<double> TrajectoryGenerator::speed_joins_t() const {
   std::vector<double> out;
   for (size_t i = 1; i < speed_.size(); ++i) out.push_back(speed_[i].t0);

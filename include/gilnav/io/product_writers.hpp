@@ -31,6 +31,7 @@
 namespace gilnav {
 
 void write_sp3(const std::string& path, const Sp3Data& data);
-void write_rinex_clock(const std::string& path, const RinexClockData& data);
+// creation_date: DATE of PGM / RUN BY / DATE ("YYYYMMDD HHMMSS UTC"); empty = now (fixed = reproducible).
+void write_rinex_clock(const std::string& path, const RinexClockData& data, const std::string& creation_date = "");
 
 }  // namespace gilnav

@@ -20,6 +20,8 @@
 
 namespace gilnav {
 
-void write_rinex_nav(const std::string& path, const RinexNavData& data);
+// creation_date: the DATE of PGM / RUN BY / DATE ("YYYYMMDD HHMMSS UTC"); empty = now. A fixed date makes
+// the file reproducible byte for byte (the simulator passes the scenario's start).
+void write_rinex_nav(const std::string& path, const RinexNavData& data, const std::string& creation_date = "");
 
 }  // namespace gilnav

@@ -91,7 +91,7 @@ class LidarSimulator {
   int columns_ = 0;
 };
 
-// Writes scans first .. first + count - 1 as dir/scan_NNNNNN.pcd (binary PCD) and dir/scan_index.csv;
+// Writes scans first .. first + count - 1 as dir/scan_NNNNNN.pcd (binary PCD) and dir/index.csv;
 // returns the index entries. dir must exist.
 std::vector<ScanIndexEntry> write_lidar_scans(const LidarSimulator& sim, const std::string& dir, int first, int count);
 

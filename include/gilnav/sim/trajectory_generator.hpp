@@ -26,6 +26,7 @@
 
 #include <Eigen/Core>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "gilnav/core/frames.hpp"
@@ -105,6 +106,8 @@ class TrajectoryGenerator {
   // Arc lengths where curvature pieces join (straights, ramps, arcs) and times where speed pieces join.
   std::vector<double> curvature_joins_s() const;
   std::vector<double> speed_joins_t() const;
+  // Straight sections of the centre line (zero curvature) as [s0, s1] arc-length intervals, in order.
+  std::vector<std::pair<double, double>> straight_sections_s() const;
 
   // Truth table at rate_hz from t_begin to t_end inclusive (defaults: the whole drive), with ECEF
   // position, velocity and roll/pitch/heading (local NED), for write_trajectory_csv.
