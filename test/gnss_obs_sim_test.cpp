@@ -7,9 +7,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <tuple>
 
+#include "gilnav/core/error.hpp"
 #include "gilnav/core/frames.hpp"
 #include "gilnav/filter/spp.hpp"
 #include "gilnav/gnss/ephemeris.hpp"
@@ -24,6 +26,8 @@
 #include "gilnav/io/rinex_obs.hpp"
 #include "gilnav/io/rinex_obs_writer.hpp"
 #include "gilnav/sim/gnss_obs_sim.hpp"
+#include "gilnav/sim/gnss_visibility.hpp"
+#include "gilnav/sim/scene.hpp"
 #include "test_util.hpp"
 
 namespace gilnav {
@@ -397,8 +401,324 @@ TEST(GnssObsSim, RtklibPppWithSimulatedProducts) {
   std::printf("RTKLIB PPP (GPS, simulated SP3/CLK): error %.3f m at 30 min, %.3f m at %s\n", e30, e_end,
               sol.back().first.c_str());
   EXPECT_LT(e30, 0.3);
-  EXPECT_LT(e_end, 0.1);
+  // 0.02-0.12 m over seeds 1-7 with the counter-based noise (0.12 m for seed 5).
+  EXPECT_LT(e_end, 0.15);
   fs::remove_all(dir);
+}
+
+
+// ---- urban realism: scene-driven visibility and receiver tracking ----
+
+// The street canyon of gnss_visibility_test (block east x 10..30 m, 30 m high; tower west x -30..-10,
+// 60 m high; y -100..100) around the static site, antenna at enu0 (0, 0, 2).
+struct Canyon {
+  Scene scene{0.0, 10.0};
+  Eigen::Matrix3d R_ecef_enu0;
+  Eigen::Vector3d antenna_ecef;
+  Canyon() {
+    scene.add_box(SceneBox{Eigen::Vector3d(10, -100, 0), Eigen::Vector3d(30, 100, 30), SurfaceKind::Building});
+    scene.add_box(SceneBox{Eigen::Vector3d(-30, -100, 0), Eigen::Vector3d(-10, 100, 60), SurfaceKind::Building});
+    scene.build_index();
+    const Geodetic g = geodetic_from_ecef(kSite);
+    R_ecef_enu0 = R_enu_ecef(g.lat, g.lon).transpose();
+    antenna_ecef = kSite + R_ecef_enu0 * Eigen::Vector3d(0, 0, 2);
+  }
+};
+
+// Code minus the open-sky run (same seed: the counter-based noise is identical) is the reflection's
+// extra path by hand for NLOS satellites (image of the antenna in the facade plane x = -10 or x = +10:
+// extra = 20 |s_x|), zero for LOS satellites without a reflection, the two-ray error otherwise.
+TEST(GnssObsSim, SceneNlosCodeMinusLosModelIsTheReflectionExtraPath) {
+  const Canyon cy;
+  const SceneGnssVisibility vis(cy.scene, kSite, cy.R_ecef_enu0);
+  const GnssObsSimOptions o = sim_options(300.0);
+  const TrajectoryFn traj = [&](const GpsTime&) { return cy.antenna_ecef; };
+  const auto open = simulate_gnss_obs(constellation(), o, traj);
+  const auto urban = simulate_gnss_obs(constellation(), o, traj, vis.fn());
+  ASSERT_EQ(open.size(), urban.size());
+  int n_nlos = 0, n_los_clean = 0, n_los_mp = 0, n_blocked = 0;
+  for (size_t k = 0; k < urban.size(); ++k) {
+    EXPECT_EQ(urban[k].blocked.size() + urban[k].obs.sats.size(), open[k].obs.sats.size());
+    n_blocked += static_cast<int>(urban[k].blocked.size());
+    for (const SatId& b : urban[k].blocked) EXPECT_EQ(urban[k].obs.find(b), nullptr);
+    for (const SimSatTruth& tr : urban[k].truth) {
+      const std::vector<ObsCode> codes = sim_obs_codes(tr.sat.system);
+      const double d1 = *urban[k].obs.value(tr.sat, codes[0]) - *open[k].obs.value(tr.sat, codes[0]);
+      const double d2 = *urban[k].obs.value(tr.sat, codes[4]) - *open[k].obs.value(tr.sat, codes[4]);
+      const double s_x = std::cos(tr.el_rad) * std::sin(tr.az_rad);
+      if (tr.path == SignalPath::Nlos) {
+        const double extra = 20.0 * std::fabs(s_x);  // (R - I) . s with I the image of R
+        EXPECT_NEAR(d1, extra, 3e-3) << tr.sat.str();
+        EXPECT_NEAR(d2, extra, 3e-3) << tr.sat.str();
+        EXPECT_NEAR(tr.nlos_delay_m, extra, 1e-5);
+        EXPECT_NEAR(*urban[k].obs.value(tr.sat, codes[3]), *open[k].obs.value(tr.sat, codes[3]) - 8.0, 2e-3);
+        ++n_nlos;
+      } else if (tr.multipath_code_m[0] == 0.0) {
+        EXPECT_NEAR(d1, 0.0, 1e-9);
+        EXPECT_NEAR(d2, 0.0, 1e-9);
+        ++n_los_clean;
+      } else {
+        EXPECT_NEAR(d1, tr.multipath_code_m[0], 2e-3);
+        EXPECT_NEAR(d2, tr.multipath_code_m[1], 2e-3);
+        EXPECT_LT(std::fabs(tr.multipath_code_m[0]), 0.3 * 0.05 * 293.1 + 1e-9);  // |alpha| s
+        ++n_los_mp;
+      }
+    }
+  }
+  std::printf("canyon: %d NLOS, %d LOS clean, %d LOS with two-ray multipath, %d blocked (sat-epochs)\n", n_nlos,
+              n_los_clean, n_los_mp, n_blocked);
+  EXPECT_GT(n_nlos, 100);
+  EXPECT_GT(n_los_clean, 100);
+  EXPECT_GT(n_los_mp, 10);
+  EXPECT_GT(n_blocked, 100);
+}
+
+GnssObsSimOptions tracking_options(double duration_s) {
+  GnssObsSimOptions o = sim_options(duration_s);
+  o.cn0_fading_sigma_db = 4.0;
+  o.cn0_fading_tau_s = 3.0;
+  o.noise_from_cn0 = true;
+  o.code_track_min_cn0_dbhz = 27.0;
+  o.phase_track_min_cn0_dbhz = 32.0;
+  o.phase_lock_time_s = 3.0;
+  o.slip_probability_ref = 0.002;  // at 40 dB-Hz, x10 per 10 dB lower
+  o.cn0_band2_offset_db = -3.0;
+  return o;
+}
+
+// With fading and thresholds, the share of code-only observations and of LLI rises as C/N0 drops; no
+// observation below the code threshold, no phase below the phase threshold or before 3 s of lock; LLI
+// exactly when the ambiguity changed since the last phase written.
+TEST(GnssObsSim, TrackingThresholdsCodeOnlyAndLliRiseAsCn0Drops) {
+  const GnssObsSimOptions o = tracking_options(1800.0);
+  const auto run = simulate_gnss_obs(constellation(), o, [](const GpsTime&) { return kSite; });
+  const double edges[] = {27.0, 32.0, 36.0, 40.0, 44.0, 60.0};
+  int n[5] = {0}, code_only[5] = {0}, lli[5] = {0};
+  std::map<std::pair<SatId, int>, double> last_amb;  // ambiguity of the last phase written
+  std::map<std::pair<SatId, int>, int> locked_since;  // first epoch of the current run above phase_min
+  int n_untracked = 0, n_band1_only = 0;
+  for (size_t k = 0; k < run.size(); ++k) {
+    n_untracked += static_cast<int>(run[k].untracked.size());
+    std::map<std::pair<SatId, int>, int> still;
+    for (const SimSatTruth& tr : run[k].truth) {
+      const std::vector<ObsCode> codes = sim_obs_codes(tr.sat.system);
+      n_band1_only += tr.band2 ? 0 : 1;
+      for (int b = 0; b < (tr.band2 ? 2 : 1); ++b) {
+        const double cn0 = tr.cn0_dbhz[b];
+        ASSERT_GE(cn0, o.code_track_min_cn0_dbhz);
+        const ObsSignal* l = run[k].obs.find(tr.sat, codes[static_cast<size_t>(4 * b + 1)]);
+        ASSERT_NE(run[k].obs.find(tr.sat, codes[static_cast<size_t>(4 * b)]), nullptr);
+        EXPECT_EQ(l != nullptr, tr.phase[b]);
+        const auto key = std::make_pair(tr.sat, b);
+        if (cn0 >= o.phase_track_min_cn0_dbhz) {
+          auto it = locked_since.find(key);
+          still[key] = it != locked_since.end() ? it->second : static_cast<int>(k);
+        }
+        if (l) {
+          EXPECT_GE(cn0, o.phase_track_min_cn0_dbhz);
+          ASSERT_TRUE(still.count(key));
+          EXPECT_GE(static_cast<int>(k) - still[key], 3) << tr.sat.str() << " " << k;
+          const auto prev = last_amb.find(key);
+          if (prev != last_amb.end()) {
+            EXPECT_EQ(l->lli == 1, prev->second != tr.ambiguity_cycles[b]) << k;
+          }
+          last_amb[key] = tr.ambiguity_cycles[b];
+        }
+        if (b != 0) continue;
+        for (int i = 0; i < 5; ++i) {
+          if (cn0 >= edges[i] && cn0 < edges[i + 1]) {
+            ++n[i];
+            code_only[i] += l ? 0 : 1;
+            lli[i] += (l && l->lli) ? 1 : 0;
+          }
+        }
+      }
+    }
+    locked_since = still;
+  }
+  for (int i = 0; i < 5; ++i)
+    std::printf("C/N0 %2.0f-%2.0f dB-Hz: %6d obs, code only %.4f, LLI %.4f\n", edges[i], edges[i + 1], n[i],
+                static_cast<double>(code_only[i]) / n[i], static_cast<double>(lli[i]) / n[i]);
+  std::printf("untracked sat-epochs %d, band 1 only %d\n", n_untracked, n_band1_only);
+  for (int i = 0; i < 5; ++i) ASSERT_GT(n[i], 200) << i;
+  auto frac = [&](const int* x, int i) { return static_cast<double>(x[i]) / n[i]; };
+  EXPECT_EQ(code_only[0], n[0]);  // below the phase threshold: never a phase
+  for (int i = 1; i < 4; ++i) {
+    EXPECT_GT(frac(code_only, i), frac(code_only, i + 1)) << i;
+    EXPECT_GT(frac(lli, i), frac(lli, i + 1)) << i;
+  }
+  EXPECT_LT(frac(code_only, 4), 0.01);
+  EXPECT_GT(frac(code_only, 1), 0.05);
+  EXPECT_GT(n_untracked, 0);
+  EXPECT_GT(n_band1_only, 0);
+}
+
+// slip_on_path_switch: LLI on both bands at every LOS <-> NLOS switch, nowhere else.
+TEST(GnssObsSim, SlipOnPathSwitch) {
+  GnssObsSimOptions o = sim_options(60.0);
+  o.slip_on_path_switch = true;
+  GpsTime current;
+  const TrajectoryFn traj = [&](const GpsTime& t) {
+    current = t;
+    return kSite;
+  };
+  const auto first = simulate_gnss_obs(constellation(), sim_options(1.0), traj);
+  const SatId e = first[0].obs.sats.front().sat;
+  const VisibilityFn fn = [&](const SatId& sat, const Eigen::Vector3d&, const Eigen::Vector3d&) {
+    Visibility v;
+    const int decade = static_cast<int>(std::floor((current - kStart + 0.5) / 10.0));
+    if (sat == e && decade % 2 == 1) {
+      v.path = SignalPath::Nlos;
+      v.extra_delay_m = 7.0;
+    }
+    return v;
+  };
+  const auto run = simulate_gnss_obs(constellation(), o, traj, fn);
+  const std::vector<ObsCode> codes = sim_obs_codes(e.system);
+  for (const SimEpoch& ep : run) {
+    const int t = static_cast<int>(std::lround(ep.obs.time - kStart));
+    const bool sw = t > 0 && t % 10 == 0;
+    EXPECT_EQ(ep.obs.find(e, codes[1])->lli, sw ? 1 : 0) << t;
+    EXPECT_EQ(ep.obs.find(e, codes[5])->lli, sw ? 1 : 0) << t;
+    for (const SatObs& so : ep.obs.sats)
+      if (so.sat != e) {
+        EXPECT_EQ(ep.obs.find(so.sat, sim_obs_codes(so.sat.system)[1])->lli, 0);
+      }
+  }
+}
+
+bool same_epochs(const std::vector<SimEpoch>& a, const std::vector<SimEpoch>& b) {
+  if (a.size() != b.size()) return false;
+  for (size_t k = 0; k < a.size(); ++k) {
+    const ObsEpoch &x = a[k].obs, &y = b[k].obs;
+    if (x.sats.size() != y.sats.size() || x.signals.size() != y.signals.size()) return false;
+    for (size_t i = 0; i < x.sats.size(); ++i)
+      if (x.sats[i].sat != y.sats[i].sat || x.sats[i].count != y.sats[i].count) return false;
+    for (size_t i = 0; i < x.signals.size(); ++i) {
+      const ObsSignal &s = x.signals[i], &t = y.signals[i];
+      if (!(s.code == t.code) || s.value != t.value || s.lli != t.lli || s.ssi != t.ssi) return false;
+    }
+  }
+  return true;
+}
+
+// Same seed: identical; another seed: different; blocking one satellite changes no other satellite.
+TEST(GnssObsSim, DeterministicPerSatellite) {
+  const Canyon cy;
+  GnssVisibilityOptions vo;
+  vo.diffuse_code_sigma_m = 0.3;
+  vo.diffuse_phase_sigma_m = 0.003;
+  const SceneGnssVisibility vis(cy.scene, kSite, cy.R_ecef_enu0, vo);
+  const TrajectoryFn traj = [&](const GpsTime&) { return cy.antenna_ecef; };
+  GnssObsSimOptions o = tracking_options(300.0);
+  const auto a = simulate_gnss_obs(constellation(), o, traj, vis.fn());
+  const auto b = simulate_gnss_obs(constellation(), o, traj, vis.fn());
+  EXPECT_TRUE(same_epochs(a, b));
+  o.seed = 6;
+  EXPECT_FALSE(same_epochs(a, simulate_gnss_obs(constellation(), o, traj, vis.fn())));
+  o.seed = 5;
+  // Block one more satellite: all the others are unchanged, signal by signal.
+  const SatId victim = a[0].obs.sats[a[0].obs.sats.size() / 2].sat;
+  const VisibilityFn fewer = [&](const SatId& sat, const Eigen::Vector3d& pr, const Eigen::Vector3d& ps) {
+    Visibility v = vis(sat, pr, ps);
+    if (sat == victim) v.path = SignalPath::Blocked;
+    return v;
+  };
+  const auto c = simulate_gnss_obs(constellation(), o, traj, fewer);
+  ASSERT_EQ(c.size(), a.size());
+  int compared = 0;
+  for (size_t k = 0; k < a.size(); ++k) {
+    EXPECT_EQ(c[k].obs.find(victim), nullptr);
+    for (const SatObs& so : a[k].obs.sats) {
+      if (so.sat == victim) continue;
+      const SatObs* t = c[k].obs.find(so.sat);
+      ASSERT_NE(t, nullptr);
+      ASSERT_EQ(t->count, so.count);
+      for (uint16_t i = 0; i < so.count; ++i) {
+        const ObsSignal &x = a[k].obs.signals[so.first + i], &y = c[k].obs.signals[t->first + i];
+        ASSERT_EQ(x.value, y.value);
+        ASSERT_EQ(x.lli, y.lli);
+        ++compared;
+      }
+    }
+  }
+  EXPECT_GT(compared, 10000);
+}
+
+// Code-only observations (blank L fields) survive the RINEX round trip and RTKLIB reads the file.
+TEST(GnssObsSim, CodeOnlyObservationsRoundTripAndRtklib) {
+  namespace fs = std::filesystem;
+  const GnssObsSimOptions o = tracking_options(600.0);
+  const auto run = simulate_gnss_obs(constellation(), o, [](const GpsTime&) { return kSite; });
+  const fs::path dir = test::temp_dir("gnss_obs_sim_track");
+  const std::string obs = (dir / "sim.obs").string(), nav = (dir / "sim.nav").string();
+  const std::vector<ObsEpoch> epochs = observation_epochs(run);
+  write_rinex_obs(obs, sim_rinex_obs_header(o, kSite), epochs);
+  const RinexObsData back = read_rinex_obs(obs);
+  EXPECT_TRUE(back.warnings.empty());
+  ASSERT_EQ(back.epochs.size(), epochs.size());
+  int code_only = 0;
+  for (size_t k = 0; k < epochs.size(); ++k) {
+    ASSERT_EQ(back.epochs[k].signals.size(), epochs[k].signals.size()) << k;
+    for (const SatObs& so : epochs[k].sats) {
+      for (const ObsSignal* s = epochs[k].begin(so); s != epochs[k].end(so); ++s) {
+        const ObsSignal* t = back.epochs[k].find(so.sat, s->code);
+        ASSERT_NE(t, nullptr);
+        EXPECT_NEAR(s->value, t->value, 1e-6);
+        EXPECT_EQ(s->lli, t->lli);
+        EXPECT_EQ(s->ssi, t->ssi);
+      }
+      code_only += epochs[k].find(so.sat, sim_obs_codes(so.sat.system)[1]) ? 0 : 1;
+    }
+  }
+  EXPECT_GT(code_only, 50);
+  if (test::run("command -v rnx2rtkp").status != 0) GTEST_SKIP() << "rnx2rtkp not installed";
+  write_rinex_nav(nav, constellation().nav_data());
+  const std::string out = (dir / "sim.pos").string();
+  const std::string conf = test::write_file(dir / "spp.conf",
+                                            "pos1-posmode       =single\n"
+                                            "pos1-navsys        =41\n"
+                                            "pos1-elmask        =10\n"
+                                            "pos1-ionoopt       =brdc\n"
+                                            "pos1-tropopt       =saas\n"
+                                            "out-solformat      =xyz\n");
+  const auto res = test::run("rnx2rtkp -k '" + conf + "' -o '" + out + "' '" + obs + "' '" + nav + "' 2>/dev/null");
+  ASSERT_EQ(res.status, 0) << res.out;
+  const auto sol = read_xyz_pos(out);
+  ASSERT_GT(sol.size(), 500u);
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& [time, p] : sol) mean += p;
+  mean /= static_cast<double>(sol.size());
+  EXPECT_LT((mean - kSite).norm(), 3.0);
+  fs::remove_all(dir);
+}
+
+std::string sim_error_of(const GnssObsSimOptions& o) {
+  try {
+    validate(o);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(GnssObsSim, BadOptionsNamed) {
+  EXPECT_EQ(sim_error_of(sim_options()), "");
+  GnssObsSimOptions o = sim_options();
+  o.cn0_fading_sigma_db = -1;
+  EXPECT_EQ(sim_error_of(o), "gnss_obs_sim.cn0_fading_sigma_db must be >= 0");
+  o = sim_options();
+  o.phase_lock_time_s = -1;
+  EXPECT_NE(sim_error_of(o).find("gnss_obs_sim.phase_lock_time_s"), std::string::npos);
+  o = sim_options();
+  o.slip_probability_ref = 1.5;
+  EXPECT_NE(sim_error_of(o).find("gnss_obs_sim.slip_probability_ref"), std::string::npos);
+  o = sim_options();
+  o.cn0_fading_tau_s = 0;
+  EXPECT_NE(sim_error_of(o).find("gnss_obs_sim.cn0_fading_tau_s"), std::string::npos);
+  o = sim_options();
+  o.interval_s = 0;
+  EXPECT_THROW(simulate_gnss_obs(constellation(), o, [](const GpsTime&) { return kSite; }), Error);
 }
 
 }  // namespace

@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <random>
 #include <unordered_map>
 
 #include "gilnav/core/error.hpp"
@@ -19,10 +18,61 @@ namespace {
 // Observations are quantised as RINEX F14.3 holds them, so a written file reads back identically.
 double q3(double x) { return std::round(x * 1000.0) / 1000.0; }
 
-struct Arc {
-  bool tracked = false;
-  double n_cycles[2] = {0.0, 0.0};
+// Counter-based random numbers: SplitMix64 finaliser over (seed, satellite, epoch, purpose).
+uint64_t mix64(uint64_t z) {
+  z += 0x9e3779b97f4a7c15ULL;
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+uint64_t draw_key(uint64_t seed, uint64_t sat, uint64_t epoch, uint64_t purpose) {
+  return mix64(mix64(mix64(mix64(seed) ^ sat) ^ epoch) ^ purpose);
+}
+double u01(uint64_t h) { return (static_cast<double>(h >> 11) + 0.5) * 0x1.0p-53; }  // (0, 1)
+double gauss(uint64_t h) { return std::sqrt(-2.0 * std::log(u01(h))) * std::cos(2.0 * kPi * u01(mix64(h))); }
+
+// Purposes of the draws (per satellite and epoch).
+enum Purpose : uint64_t { kNoise = 1, kAmbiguity = 10, kFading = 20, kDiffuse = 30, kSlip = 40, kClock = 50 };
+
+// First-order Gauss-Markov, unit variance: x = phi x + sqrt(1 - phi^2) w; started stationary.
+struct Markov {
+  bool valid = false;
+  double x = 0.0;
+  GpsTime t;
+  double step(const GpsTime& now, double tau_s, double w) {
+    if (!valid) {
+      x = w;
+    } else {
+      const double phi = std::exp(-(now - t) / tau_s);
+      x = phi * x + std::sqrt(std::max(1.0 - phi * phi, 0.0)) * w;
+    }
+    valid = true;
+    t = now;
+    return x;
+  }
 };
+
+struct BandState {
+  bool locked = false;        // phase locked
+  bool pending_lli = false;   // LLI due on the next phase written
+  GpsTime lock_t;             // (re)acquisition of the phase arc
+  double n_cycles = 0.0;
+  Markov diffuse_code, diffuse_phase;
+};
+
+struct SatState {
+  BandState band[2];
+  Markov fading;
+  SignalPath last_path = SignalPath::Blocked;  // Blocked = not tracked at the previous epoch
+  void lose() {
+    for (BandState& b : band) b = BandState{};
+    last_path = SignalPath::Blocked;
+  }
+};
+
+void require(bool ok, const char* name, const char* what) {
+  if (!ok) throw Error(std::string("gnss_obs_sim.") + name + " must be " + what);
+}
 
 }  // namespace
 
@@ -77,31 +127,45 @@ RinexObsHeader sim_rinex_obs_header(const GnssObsSimOptions& opt, const Eigen::V
   return h;
 }
 
+void validate(const GnssObsSimOptions& o) {
+  require(o.interval_s > 0, "interval_s", "> 0");
+  require(o.duration_s >= 0, "duration_s", ">= 0");
+  require(o.code_sigma_m >= 0, "code_sigma_m", ">= 0");
+  require(o.phase_sigma_m >= 0, "phase_sigma_m", ">= 0");
+  require(o.doppler_sigma_hz >= 0, "doppler_sigma_hz", ">= 0");
+  require(o.cn0_fading_sigma_db >= 0, "cn0_fading_sigma_db", ">= 0");
+  require(o.cn0_fading_tau_s > 0, "cn0_fading_tau_s", "> 0");
+  require(o.noise_cn0_ref_dbhz > 0, "noise_cn0_ref_dbhz", "> 0");
+  require(o.code_track_min_cn0_dbhz >= 0, "code_track_min_cn0_dbhz", ">= 0");
+  require(o.phase_track_min_cn0_dbhz >= 0, "phase_track_min_cn0_dbhz", ">= 0");
+  require(o.phase_lock_time_s >= 0, "phase_lock_time_s", ">= 0");
+  require(o.slip_probability_ref >= 0 && o.slip_probability_ref <= 1, "slip_probability_ref", "in [0, 1]");
+  require(o.slip_db_per_decade > 0, "slip_db_per_decade", "> 0");
+}
+
 std::vector<SimEpoch> simulate_gnss_obs(const SimConstellation& constellation, const GnssObsSimOptions& opt,
                                         const TrajectoryFn& trajectory, const VisibilityFn& visibility) {
   if (!trajectory) throw Error("simulate_gnss_obs: no trajectory");
-  if (!(opt.interval_s > 0) || !(opt.duration_s >= 0)) throw Error("simulate_gnss_obs: invalid interval");
-  // Separate streams, so that a blockage (fewer draws) changes neither the receiver clock nor the
-  // noise of the other satellites' history before it.
-  std::mt19937_64 rng(opt.seed), rng_clock(opt.seed ^ 0x9e3779b97f4a7c15ULL), rng_amb(opt.seed + 12345);
-  std::normal_distribution<double> gauss(0.0, 1.0), gauss_clock(0.0, 1.0);
-  std::uniform_int_distribution<int> amb(-200000, 200000);
+  validate(opt);
   const KlobucharCoefficients klob = constellation.klobuchar();
   const double c = kSpeedOfLightMps;
   const double mask = opt.elevation_mask_deg * kDegToRad;
+  auto ambiguity = [](uint64_t h) { return std::floor(u01(h) * 400001.0) - 200000.0; };
 
   std::vector<SatId> sats;
   for (const SatId& s : constellation.satellites())
     if (std::find(opt.systems.begin(), opt.systems.end(), s.system) != opt.systems.end()) sats.push_back(s);
-  std::unordered_map<SatId, Arc> arcs;
+  std::unordered_map<SatId, SatState> states;
 
   const int64_t n_epochs = static_cast<int64_t>(std::floor(opt.duration_s / opt.interval_s + 1e-9)) + 1;
   std::vector<SimEpoch> out;
   out.reserve(static_cast<size_t>(n_epochs));
   double rx_rw = 0.0;
   for (int64_t k = 0; k < n_epochs; ++k) {
+    const uint64_t ku = static_cast<uint64_t>(k);
     const GpsTime tag = opt.start + static_cast<double>(k) * opt.interval_s;
-    if (k > 0) rx_rw += opt.rx_clock_random_walk_s_sqrt_s * std::sqrt(opt.interval_s) * gauss_clock(rng_clock);
+    if (k > 0)
+      rx_rw += opt.rx_clock_random_walk_s_sqrt_s * std::sqrt(opt.interval_s) * gauss(draw_key(opt.seed, 0, ku, kClock));
     SimEpoch ep;
     ep.rx_clock_s = opt.rx_clock_offset_s + opt.rx_clock_drift_s_s * (tag - opt.start) + rx_rw;
     ep.t_rx = tag - ep.rx_clock_s;
@@ -114,6 +178,8 @@ std::vector<SimEpoch> simulate_gnss_obs(const SimConstellation& constellation, c
     ep.obs.flag = 0;
 
     for (const SatId& sat : sats) {
+      const uint64_t sk = static_cast<uint64_t>(sat.index());
+      auto key = [&](uint64_t purpose) { return draw_key(opt.seed, sk, ku, purpose); };
       // Transmission time from the flight time (converges to < 1e-12 s in 4 iterations).
       double tau = 0.075, rho = 0.0;
       BroadcastState st;
@@ -125,20 +191,40 @@ std::vector<SimEpoch> simulate_gnss_obs(const SimConstellation& constellation, c
         tau = rho / c;
       }
       const AzEl ae = azimuth_elevation(ep.p_rcv_ecef, p_rot);
-      Arc& arc = arcs[sat];
-      Visibility vis;
-      if (ae.el_rad >= mask && visibility) vis = visibility(sat, ep.p_rcv_ecef, p_rot);
-      if (ae.el_rad < mask || vis.path == SignalPath::Blocked) {
-        arc.tracked = false;
+      SatState& ss = states[sat];
+      if (ae.el_rad < mask) {
+        ss.lose();
+        ss.fading = Markov{};
         continue;
       }
-      bool slip = false;
-      if (!arc.tracked) {
-        arc.tracked = true;
-        arc.n_cycles[0] = amb(rng_amb);
-        arc.n_cycles[1] = amb(rng_amb);
-        slip = k > 0;
+      const double fade = opt.cn0_fading_sigma_db > 0
+                              ? opt.cn0_fading_sigma_db * ss.fading.step(tag, opt.cn0_fading_tau_s, gauss(key(kFading)))
+                              : 0.0;
+      Visibility vis;
+      if (visibility) vis = visibility(sat, ep.p_rcv_ecef, p_rot);
+      if (vis.path == SignalPath::Blocked) {
+        ss.lose();
+        ep.blocked.push_back(sat);
+        continue;
       }
+      double cn0_sky = opt.cn0_zenith_dbhz - (opt.cn0_zenith_dbhz - opt.cn0_horizon_dbhz) * (1.0 - std::sin(ae.el_rad));
+      if (vis.path == SignalPath::Nlos) cn0_sky -= vis.cn0_loss_db;
+      cn0_sky += fade;
+      double cn0[2];
+      bool code_ok[2];
+      for (int b = 0; b < 2; ++b) {
+        cn0[b] = cn0_sky + vis.multipath_cn0_band_db[b] + (b == 1 ? opt.cn0_band2_offset_db : 0.0);
+        code_ok[b] = cn0[b] >= opt.code_track_min_cn0_dbhz;
+      }
+      if (!code_ok[0]) {  // band 2 is aided by band 1: both are lost
+        ss.lose();
+        ep.untracked.push_back(sat);
+        continue;
+      }
+      const bool path_switch =
+          opt.slip_on_path_switch && ss.last_path != SignalPath::Blocked && ss.last_path != vis.path;
+      ss.last_path = vis.path;
+
       SimSatTruth tr;
       tr.sat = sat;
       tr.el_rad = ae.el_rad;
@@ -148,26 +234,20 @@ std::vector<SimEpoch> simulate_gnss_obs(const SimConstellation& constellation, c
       tr.path = vis.path;
       tr.p_sat_ecef = st.p_ecef_m;
       tr.t_tx = ep.t_rx - tau;
+      tr.band2 = code_ok[1];
       if (opt.troposphere) {
         const MappingFunctions mf = niell(mjd, g.lat, g.h, ae.el_rad);
         tr.tropo_m = zen.zhd_m * mf.hydrostatic + zen.zwd_m * mf.wet;
       }
       if (opt.ionosphere)
         tr.iono_l1_m = klobuchar_delay_l1_m(klob.alpha, klob.beta, g.lat, g.lon, ae.az_rad, ae.el_rad, tag);
-      double cn0 = opt.cn0_zenith_dbhz - (opt.cn0_zenith_dbhz - opt.cn0_horizon_dbhz) * (1.0 - std::sin(ae.el_rad));
-      if (vis.path == SignalPath::Nlos) {
-        tr.nlos_delay_m = vis.extra_delay_m;
-        cn0 -= vis.cn0_loss_db > 0 ? vis.cn0_loss_db : 8.0;
-      }
+      if (vis.path == SignalPath::Nlos) tr.nlos_delay_m = vis.extra_delay_m;
       const double sin_el = std::max(std::sin(ae.el_rad), 0.05);
-      tr.code_sigma_m = opt.code_sigma_m / sin_el;
-      const double phase_sigma = opt.phase_sigma_m / sin_el;
       const Eigen::Vector3d los = (p_rot - ep.p_rcv_ecef) / rho;
       const double rho_dot = los.dot(rotate_to_reception_frame(st.v_ecef_m_s, tau) - v_rcv);
       const double clk_m = c * (ep.rx_clock_s - st.dt_sat_s);
       const double clk_rate = c * (opt.rx_clock_drift_s_s - st.ddt_sat_s_s);
       const double common = rho + clk_m + tr.tropo_m + tr.nlos_delay_m;
-      const uint8_t ssi = static_cast<uint8_t>(std::clamp(static_cast<int>(cn0 / 6.0), 1, 9));
 
       const auto [b1, b2] = sim_bands(sat.system, opt.gps_l5);
       const std::vector<ObsCode> codes = sim_obs_codes(sat.system, opt.gps_l5);
@@ -175,23 +255,64 @@ std::vector<SimEpoch> simulate_gnss_obs(const SimConstellation& constellation, c
       so.sat = sat;
       so.first = static_cast<uint32_t>(ep.obs.signals.size());
       for (int b = 0; b < 2; ++b) {
+        BandState& bs = ss.band[b];
+        const uint64_t pb = static_cast<uint64_t>(b);
+        if (!code_ok[b]) {
+          bs = BandState{};
+          tr.phase[b] = false;
+          continue;
+        }
+        // Phase lock, (re)acquisition, slips.
+        if (cn0[b] < opt.phase_track_min_cn0_dbhz) {
+          bs.locked = false;
+        } else if (!bs.locked) {
+          bs.locked = true;
+          bs.lock_t = tag;
+          bs.n_cycles = ambiguity(key(kAmbiguity + pb));
+          bs.pending_lli = k > 0;
+        } else {
+          const double p = std::min(1.0, opt.slip_probability_ref *
+                                             std::pow(10.0, (opt.slip_cn0_ref_dbhz - cn0[b]) / opt.slip_db_per_decade));
+          if (path_switch || u01(key(kSlip + pb)) < p) {
+            bs.n_cycles = ambiguity(key(kAmbiguity + pb));
+            bs.pending_lli = true;
+          }
+        }
+        const bool write_phase = bs.locked && tag - bs.lock_t >= opt.phase_lock_time_s - 1e-9;
+        tr.phase[b] = write_phase;
+        tr.ambiguity_cycles[b] = bs.n_cycles;
+        tr.cn0_dbhz[b] = cn0[b];
+        // Multipath: deterministic (hook) + diffuse Gauss-Markov.
+        const double dc = bs.diffuse_code.step(tag, vis.diffuse_tau_s, gauss(key(kDiffuse + 2 * pb)));
+        const double dp = bs.diffuse_phase.step(tag, vis.diffuse_tau_s, gauss(key(kDiffuse + 2 * pb + 1)));
+        tr.multipath_code_m[b] = vis.multipath_code_m + vis.multipath_code_band_m[b] + vis.diffuse_code_sigma_m * dc;
+        tr.multipath_phase_m[b] =
+            vis.multipath_phase_m + vis.multipath_phase_band_m[b] + vis.diffuse_phase_sigma_m * dp;
+        // Noise.
+        const double scale =
+            opt.noise_from_cn0 ? std::pow(10.0, (opt.noise_cn0_ref_dbhz - cn0[b]) / 20.0) : 1.0 / sin_el;
+        const double code_sigma = opt.code_sigma_m * scale, phase_sigma = opt.phase_sigma_m * scale;
+        if (b == 0) tr.code_sigma_m = code_sigma;
         const double f = carrier_frequency_hz_or_throw(sat.system, b == 0 ? b1 : b2);
         const double lambda = c / f;
         const double iono = tr.iono_l1_m * (freq::kGpsL1Hz / f) * (freq::kGpsL1Hz / f);
-        tr.code_noise_m[b] = tr.code_sigma_m * gauss(rng);
-        const double e_l = phase_sigma * gauss(rng);
-        const double e_d = opt.doppler_sigma_hz * gauss(rng);
-        const double values[4] = {common + iono + vis.multipath_code_m + tr.code_noise_m[b],
-                                  (common - iono + vis.multipath_phase_m + e_l) / lambda + arc.n_cycles[b],
-                                  -(rho_dot + clk_rate) / lambda + e_d, cn0};
+        tr.code_noise_m[b] = code_sigma * gauss(key(kNoise + 3 * pb));
+        const double e_l = phase_sigma * gauss(key(kNoise + 3 * pb + 1));
+        const double e_d = opt.doppler_sigma_hz * gauss(key(kNoise + 3 * pb + 2));
+        const double values[4] = {common + iono + tr.multipath_code_m[b] + tr.code_noise_m[b],
+                                  (common - iono + tr.multipath_phase_m[b] + e_l) / lambda + bs.n_cycles,
+                                  -(rho_dot + clk_rate) / lambda + e_d, cn0[b]};
+        const uint8_t ssi = static_cast<uint8_t>(std::clamp(static_cast<int>(cn0[b] / 6.0), 1, 9));
         for (int i = 0; i < 4; ++i) {
+          if (i == 1 && !write_phase) continue;
           ObsSignal s;
           s.code = codes[static_cast<size_t>(4 * b + i)];
           s.value = q3(values[i]);
           s.ssi = i == 3 ? 0 : ssi;
-          s.lli = (i == 1 && slip) ? 1 : 0;
+          s.lli = (i == 1 && bs.pending_lli) ? 1 : 0;
           ep.obs.signals.push_back(s);
         }
+        if (write_phase) bs.pending_lli = false;
       }
       so.count = static_cast<uint16_t>(ep.obs.signals.size() - so.first);
       ep.obs.sats.push_back(so);

@@ -6,21 +6,28 @@
 // Model, per epoch time tag T (receiver time, on the interval grid) and satellite:
 //   t_rx = T - dtr(T) (true GPST of reception), p_rcv = trajectory(t_rx);
 //   t_tx iterated from the flight time tau: rho = |R3(we tau) p_sat(t_tx) - p_rcv| (exact Sagnac);
-//   P_f = rho + c (dtr - dts) + T_trop + I_f + d_nlos + e_P          [m]
-//   L_f = (rho + c (dtr - dts) + T_trop - I_f + d_nlos) / lambda_f + N_f + e_L / lambda_f   [cycles]
+//   P_f = rho + c (dtr - dts) + T_trop + I_f + d_nlos + m_P,f + e_P          [m]
+//   L_f = (rho + c (dtr - dts) + T_trop - I_f + d_nlos + m_L,f) / lambda_f + N_f + e_L / lambda_f   [cycles]
 //   D_f = -(rho_dot + c (ddtr - ddts)) / lambda_f + e_D              [Hz]
 //   S_f = C/N0 [dB-Hz] = cn0_zenith - (cn0_zenith - cn0_horizon) (1 - sin el) - cn0 loss (NLOS)
+//         + fading (Gauss-Markov) + multipath_cn0_band_db + cn0_band2_offset_db (band 2)
+// (m = multipath from the visibility hook: deterministic part + diffuse Gauss-Markov part)
 // with dts the constellation's true clock incl. the relativistic term (SimConstellation::true_state),
 // dtr = offset + drift (T - start) + random walk, T_trop = ZHD m_h + ZWD m_w (a_priori_zenith_delays
 // and the Niell mapping function of gnss/troposphere.hpp, as the SPP uses), I_f = Klobuchar L1 delay
 // (SimConstellation::klobuchar) * (f_L1 / f)^2, N_f a random integer per arc, noise e white Gaussian
-// with sigma = sigma_zenith / sin(el) (code, phase; Doppler constant). Group delays, antenna offsets,
-// phase wind-up, Shapiro delay and tides are NOT simulated (zero).
+// with sigma = sigma_zenith / sin(el) (code, phase; Doppler constant) or from C/N0 (noise_from_cn0).
+// Group delays, antenna offsets, phase wind-up, Shapiro delay and tides are NOT simulated (zero).
 // Visibility: a satellite is observed above the elevation mask unless the callback says Blocked; an
-// Nlos result adds extra_delay_m to code and phase and lowers C/N0; multipath_code_m /
-// multipath_phase_m are added to code / phase on any visible path. An arc starts at the first epoch of
-// visibility: new ambiguities, and (except at the first epoch of the run) LLI bit 0 on the phases.
-// Units: ECEF m, m/s; GPST; s. Deterministic for a seed.
+// Nlos result adds extra_delay_m to code and phase and lowers C/N0 by cn0_loss_db; multipath_code_m /
+// multipath_phase_m (+ the per-band values and the diffuse Gauss-Markov term) are added to code / phase
+// on any visible path. An arc starts at the first epoch of phase lock: new ambiguities, and (except for
+// an arc acquired at the first epoch of the run) LLI bit 0 on its first phase written. Tracking
+// thresholds, fading, C/N0-driven noise and random slips: see GnssObsSimOptions (off by default).
+// Randomness: every draw is a counter-based hash of (seed, satellite, epoch index, purpose) (SplitMix64
+// finaliser, Box-Muller), so a satellite's observations do not depend on the other satellites (nor on
+// their blockage), and the output is byte-identical for a seed (no std:: distributions).
+// Units: ECEF m, m/s; GPST; s.
 #pragma once
 
 #include <Eigen/Core>
@@ -41,10 +48,20 @@ enum class SignalPath : uint8_t { LineOfSight, Blocked, Nlos };
 struct Visibility {
   SignalPath path = SignalPath::LineOfSight;
   double extra_delay_m = 0.0;  // Nlos: excess path length of the reflected signal [m]
-  double cn0_loss_db = 0.0;    // Nlos: C/N0 attenuation (default 8 dB when 0)
+  double cn0_loss_db = 8.0;    // Nlos: C/N0 attenuation [dB] (ignored on LineOfSight)
   // Multipath (any visible path): errors added to the code and phase of both bands [m].
   double multipath_code_m = 0.0;
   double multipath_phase_m = 0.0;
+  // Per band (index 0 = band 1, 1 = band 2 of sim_bands), on top of the above: code, phase [m] and
+  // C/N0 change [dB] (e.g. two-ray multipath, which depends on the wavelength).
+  double multipath_code_band_m[2] = {0.0, 0.0};
+  double multipath_phase_band_m[2] = {0.0, 0.0};
+  double multipath_cn0_band_db[2] = {0.0, 0.0};
+  // Diffuse multipath, realised by the simulator as a first-order Gauss-Markov process per satellite and
+  // band (stationary 1-sigma [m], correlation time [s]); 0 = none.
+  double diffuse_code_sigma_m = 0.0;
+  double diffuse_phase_sigma_m = 0.0;
+  double diffuse_tau_s = 5.0;
 };
 
 // (satellite, receiver ECEF position, satellite ECEF position at transmission in the reception frame)
@@ -74,7 +91,37 @@ struct GnssObsSimOptions {
   bool troposphere = true;
   bool ionosphere = true;
   double rel_humidity = 0.5;
+
+  // ---- receiver tracking realism (the defaults switch all of it off: open-sky behaviour) ----
+  // C/N0 fading: first-order Gauss-Markov per satellite (both bands) [dB], correlation time [s]; 0 = off.
+  double cn0_fading_sigma_db = 0.0;
+  double cn0_fading_tau_s = 3.0;
+  // Added to the C/N0 of band 2 [dB] (e.g. -4 for a semi-codeless L2W); 0 = same as band 1.
+  double cn0_band2_offset_db = 0.0;
+  // Noise from C/N0 instead of 1 / sin(el): sigma = sigma_ref 10^((noise_cn0_ref_dbhz - C/N0) / 20) with
+  // sigma_ref = code_sigma_m, phase_sigma_m (thermal DLL / PLL jitter ~ 1 / sqrt(C/N0), e.g. Kaplan &
+  // Hegarty, Understanding GPS, 2nd ed., 5.6); the C/N0 is the band's, after NLOS loss, fading, multipath.
+  bool noise_from_cn0 = false;
+  double noise_cn0_ref_dbhz = 50.0;
+  // Tracking thresholds [dB-Hz]: a band below code_track_min_cn0_dbhz is not observed (the whole satellite
+  // when band 1 is lost); the phase is written only at C/N0 >= phase_track_min_cn0_dbhz and once the
+  // phase has been locked for phase_lock_time_s since the (re)acquisition of its arc (code, Doppler and
+  // C/N0 are written without it before). 0 = always tracked.
+  double code_track_min_cn0_dbhz = 0.0;
+  double phase_track_min_cn0_dbhz = 0.0;
+  double phase_lock_time_s = 0.0;
+  // Random cycle slips per band and epoch while the phase is locked, with probability
+  // p = slip_probability_ref 10^((slip_cn0_ref_dbhz - C/N0) / slip_db_per_decade), clamped to [0, 1]
+  // (0 = none); slip_on_path_switch: a slip on both bands at every LineOfSight <-> Nlos switch. A slip or
+  // a phase (re)lock gives a new ambiguity and LLI bit 0 on the first phase written of the new arc.
+  double slip_probability_ref = 0.0;
+  double slip_cn0_ref_dbhz = 40.0;
+  double slip_db_per_decade = 10.0;
+  bool slip_on_path_switch = false;
 };
+
+// Throws Error naming the first bad option ("gnss_obs_sim.cn0_fading_sigma_db must be >= 0").
+void validate(const GnssObsSimOptions& opt);
 
 // Truth of one simulated satellite at one epoch (for tests and evaluation).
 struct SimSatTruth {
@@ -88,6 +135,12 @@ struct SimSatTruth {
   double code_noise_m[2] = {0.0, 0.0};   // the noise drawn (band 1, band 2)
   double code_sigma_m = 0.0;    // sigma used for the code of this satellite (band 1 and 2)
   SignalPath path = SignalPath::LineOfSight;
+  double cn0_dbhz[2] = {0.0, 0.0};          // C/N0 of each band as written (S)
+  double multipath_code_m[2] = {0.0, 0.0};  // total multipath added to the code (two-ray + diffuse) [m]
+  double multipath_phase_m[2] = {0.0, 0.0};
+  bool band2 = true;                        // band 2 observed (code above the tracking threshold)
+  bool phase[2] = {true, true};             // phase written
+  double ambiguity_cycles[2] = {0.0, 0.0};  // N_f of the phase arc (also when the phase is not written)
   Eigen::Vector3d p_sat_ecef = Eigen::Vector3d::Zero();  // at t_tx, ECEF of t_tx
   GpsTime t_tx;
 };
@@ -98,6 +151,8 @@ struct SimEpoch {
   double rx_clock_s = 0.0;   // dtr
   Eigen::Vector3d p_rcv_ecef = Eigen::Vector3d::Zero();
   std::vector<SimSatTruth> truth;  // the observed satellites, in obs.sats order
+  std::vector<SatId> blocked;      // above the mask, path Blocked
+  std::vector<SatId> untracked;    // above the mask, visible, band 1 C/N0 below code_track_min_cn0_dbhz
 };
 
 // Observation codes written for a system (header order): C L D S of band 1, then of band 2.
