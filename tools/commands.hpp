@@ -12,5 +12,6 @@ using Action = std::function<int()>;
 Action add_eval_command(CLI::App& app);
 Action add_config_command(CLI::App& app);
 Action add_replay_command(CLI::App& app);
+Action add_obsstats_command(CLI::App& app);
 
 }  // namespace gilnav::cli

@@ -1,0 +1,82 @@
+// gilnav obsstats: quality statistics of a RINEX observation file (tracked satellites, code without
+// phase, loss of lock, C/N0, dual-frequency code, epoch interval); definitions in
+// include/gilnav/eval/observation_statistics.hpp.
+#include <cmath>
+#include <cstdio>
+
+#include "commands.hpp"
+#include "gilnav/core/error.hpp"
+#include "gilnav/eval/observation_statistics.hpp"
+#include "gilnav/io/rinex_obs.hpp"
+#include "gilnav/io/text_fields.hpp"
+
+namespace gilnav::cli {
+namespace {
+
+struct ObsStatsArgs {
+  std::string obs, systems, from, to;
+  bool all_bands = false, json = false;
+};
+
+// "TOW" (in the GPS week nearest to ref) or "WEEK:TOW".
+GpsTime parse_time(const std::string& s, const std::string& flag, const GpsTime& ref) {
+  const size_t colon = s.find(':');
+  double tow = 0.0;
+  if (colon != std::string::npos) {
+    int week = 0;
+    if (!parse_int(std::string_view(s).substr(0, colon), week) || !parse_number(std::string_view(s).substr(colon + 1), tow))
+      throw Error(flag + ": expected TOW or WEEK:TOW, got '" + s + "'");
+    return GpsTime::from_week_tow(week, tow);
+  }
+  if (!parse_number(s, tow) || tow < 0.0 || tow >= kSecondsPerWeek)
+    throw Error(flag + ": expected a time of week in [0, 604800), got '" + s + "'");
+  GpsTime best;
+  double best_d = 1e300;
+  for (int w = ref.week() - 1; w <= ref.week() + 1; ++w) {
+    const GpsTime c = GpsTime::from_week_tow(w, tow);
+    if (std::abs(c - ref) < best_d) best_d = std::abs(c - ref), best = c;
+  }
+  return best;
+}
+
+// Reference for a bare TOW: TIME OF FIRST OBS, else the first epoch of the file.
+GpsTime reference_time(const std::string& path) {
+  RinexObsReader r(path);
+  if (r.header().has_time_of_first_obs) return r.header().first_obs_gpst;
+  ObsEpoch ep;
+  return r.next(ep) ? ep.time : GpsTime();
+}
+
+int run_obsstats(const ObsStatsArgs& a) {
+  ObsStatsOptions opt;
+  opt.systems = parse_system_letters(a.systems);
+  opt.bands = a.all_bands ? ObsStatsBands::All : ObsStatsBands::Primary;
+  if (!a.from.empty() || !a.to.empty()) {
+    const GpsTime ref = reference_time(a.obs);
+    if (!a.from.empty()) opt.from = parse_time(a.from, "--from", ref);
+    if (!a.to.empty()) opt.to = parse_time(a.to, "--to", ref);
+  }
+  const ObservationStatistics s = observation_statistics(a.obs, opt);
+  if (a.json)
+    std::printf("%s\n", format_observation_statistics_json(s).c_str());
+  else
+    std::fputs(format_observation_statistics_table(s).c_str(), stdout);
+  return 0;
+}
+
+}  // namespace
+
+Action add_obsstats_command(CLI::App& app) {
+  auto a = std::make_shared<ObsStatsArgs>();
+  auto* cmd = app.add_subcommand("obsstats", "Quality statistics of a RINEX observation file (tracking, code without phase, LLI, C/N0)");
+  cmd->add_option("--obs", a->obs, "RINEX observation file (2.x/3.x/4.x, gzip, Hatanaka)")->required();
+  cmd->add_option("--systems", a->systems, "Systems to count, RINEX letters, e.g. GEC (default: all)");
+  cmd->add_option("--from", a->from, "Window start, GPST time of week [s] or WEEK:TOW (inclusive)");
+  cmd->add_option("--to", a->to, "Window end, GPST time of week [s] or WEEK:TOW (inclusive)");
+  cmd->add_flag("--all-bands", a->all_bands,
+                "Count every band (default: the primary band of each system, G/J/S L1, R G1, E E1, C B1I/B1C, I L5)");
+  cmd->add_flag("--json", a->json, "Print one JSON object instead of the table");
+  return [a]() { return run_obsstats(*a); };
+}
+
+}  // namespace gilnav::cli
