@@ -5,5 +5,6 @@ foreach(src ${GILNAV_BENCH_SOURCES})
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE gilnav benchmark::benchmark benchmark::benchmark_main)
   target_compile_options(${name} PRIVATE ${GILNAV_WARNINGS})
-  target_compile_definitions(${name} PRIVATE GILNAV_SHARED_DATA="${CMAKE_SOURCE_DIR}/../shared/data")
+  target_compile_definitions(${name} PRIVATE GILNAV_SHARED_DATA="${CMAKE_SOURCE_DIR}/../shared/data"
+    GILNAV_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endforeach()

@@ -8,6 +8,8 @@ eval:
   convergence_thresholds_m: [0.2, 0.1]
   skip_s: 0
   time_tolerance_s: 0.005
+extrinsics:
+  p_b_antenna_m: [0, 0, 0]
 input:
   clk: []
   code_biases: []

@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # The main job on a fresh Debian machine: set up, build, and run the best thing gilnav does today.
-# For now: score the bundled example trajectory with `gilnav eval`, then (where ../shared/data and
-# RTKLIB are present) reproduce the RTKLIB PPP baseline of the ESBC station data and run gilnav's own
-# PPP on the same files, side by side.
+# Today: simulate the `partly_blocked` urban scenario (GNSS RINEX + products, MEMS IMU, VLP-16 LiDAR,
+# truth; about 1 GB, 20 s), replay it with the best mode the project has (GNSS-only PPP-kinematic
+# until the INS/LiDAR filter lands) and print the `gilnav eval` table against the simulated truth. Then,
+# where ../shared/data and RTKLIB are present, the RTKLIB PPP baseline of the ESBC station and
+# gilnav's own PPP on the same real files, side by side.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -10,14 +12,20 @@ cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build build -j"$(nproc)"
 GILNAV=build/bin/gilnav
 OUT=out/demo
+MODE=${GILNAV_DEMO_MODE:-ppp_kinematic}
 mkdir -p "$OUT"
 
 echo
-echo "== gilnav eval: bundled example (10 min drive, estimate with a converging error and a 30 s outage)"
-$GILNAV eval --truth test/data/example/truth.csv --est test/data/example/estimate.csv --errors-out "$OUT/example_errors.csv"
+echo "== gilnav sim: partly_blocked (suburban streets, about 13 satellites of G+E+C, frequent blockages)"
+$GILNAV sim --scenario partly_blocked --seed 1 --out "$OUT/partly_blocked"
+echo
+echo "== gilnav replay --mode $MODE on the simulated dataset, scored against its truth"
+$GILNAV replay --dataset "$OUT/partly_blocked" --mode "$MODE" --out "$OUT/partly_blocked_$MODE"
+$GILNAV eval --truth "$OUT/partly_blocked/truth.csv" --est "$OUT/partly_blocked_$MODE/trajectory.csv" \
+  --errors-out "$OUT/partly_blocked_${MODE}_errors.csv"
 if /usr/bin/python3 -c "import matplotlib" 2>/dev/null; then
-  /usr/bin/python3 scripts/plot_errors.py --gilnav "$GILNAV" --truth test/data/example/truth.csv \
-    --est test/data/example/estimate.csv --out "$OUT/example_errors.png"
+  /usr/bin/python3 scripts/plot_errors.py --gilnav "$GILNAV" --truth "$OUT/partly_blocked/truth.csv" \
+    --est "$OUT/partly_blocked_$MODE/trajectory.csv" --label "gilnav $MODE" --out "$OUT/partly_blocked_$MODE.png"
 fi
 
 ESBC=../shared/data/esbc-2020-177

@@ -14,6 +14,7 @@ PACKAGES=(
   libboost-math-dev      # chi-square quantiles for innovation gating
   libgtest-dev libgmock-dev  # unit tests
   libbenchmark-dev       # Google Benchmark
+  libpcl-dev             # Point Cloud Library: the outside reader of the simulator's PCD scans (tests)
   rtklib                 # rnx2rtkp: the reference the benchmarks compare against
   python3-matplotlib python3-numpy  # scripts/plot_errors.py (Debian's /usr/bin/python3)
 )

@@ -9,6 +9,11 @@ file(GLOB GILNAV_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_te
 add_executable(gilnav_tests ${GILNAV_TEST_SOURCES})
 target_link_libraries(gilnav_tests PRIVATE gilnav GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_options(gilnav_tests PRIVATE ${GILNAV_WARNINGS})
+# PCL only for the outside-reader check of the simulator's PCD files (pcl_reads_pcd_test.cpp); its headers
+# stay out of the library.
+find_package(PCL 1.10 REQUIRED COMPONENTS common io)
+target_include_directories(gilnav_tests SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_link_libraries(gilnav_tests PRIVATE ${PCL_COMMON_LIBRARIES} ${PCL_IO_LIBRARIES})
 target_compile_definitions(gilnav_tests PRIVATE
   GILNAV_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   GILNAV_SHARED_DATA="${GILNAV_SHARED_DATA}"

@@ -4,6 +4,7 @@
 #include "commands.hpp"
 #include "gilnav/core/config.hpp"
 #include "gilnav/core/error.hpp"
+#include "gilnav/pipeline/dataset_input.hpp"
 #include "gilnav/pipeline/gnss_replay.hpp"
 #include "gilnav/pipeline/run_config.hpp"
 
@@ -12,13 +13,20 @@ namespace gilnav::cli {
 Action add_replay_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("replay", "Run an estimator (spp, ppp_static, ppp_kinematic) over recorded data");
   auto file = std::make_shared<std::string>();
+  auto dataset = std::make_shared<std::string>();
+  auto mode = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
   auto sets = std::make_shared<std::vector<std::string>>();
-  cmd->add_option("--config", *file, "YAML configuration (config/*.yaml)")->required();
+  cmd->add_option("--config", *file, "YAML configuration (config/*.yaml); optional with --dataset (defaults)");
+  cmd->add_option("--dataset", *dataset, "Simulated dataset folder (gilnav sim --out): its manifest names the inputs");
+  cmd->add_option("--mode", *mode, "Estimator mode (same as --set run.mode=MODE)");
   cmd->add_option("--set", *sets, "Override a key: --set run.mode=ppp_static (repeatable; wins over the file)");
   cmd->add_option("--out", *out, "Output folder (trajectory.csv, summary.json, config_used.yaml)")->required();
-  return [file, out, sets]() {
-    Config cfg = Config::from_file(*file);
+  return [file, dataset, mode, out, sets]() {
+    if (file->empty() && dataset->empty()) throw Error("give --config FILE, --dataset DIR, or both");
+    Config cfg = file->empty() ? Config() : Config::from_file(*file);
+    if (!dataset->empty()) apply_dataset(cfg, read_dataset_manifest(*dataset));
+    if (!mode->empty()) cfg.set("run.mode", *mode, "--mode");
     for (const auto& s : *sets) cfg.set_override(s);
     const RunConfig rc = RunConfig::load(cfg);
     const RunSummary s = run_gnss_replay(rc, cfg.effective_yaml(), *out);

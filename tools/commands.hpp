@@ -12,6 +12,7 @@ using Action = std::function<int()>;
 Action add_eval_command(CLI::App& app);
 Action add_config_command(CLI::App& app);
 Action add_replay_command(CLI::App& app);
+Action add_sim_command(CLI::App& app);
 Action add_obsstats_command(CLI::App& app);
 
 }  // namespace gilnav::cli

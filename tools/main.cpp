@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   actions["eval"] = gilnav::cli::add_eval_command(app);
   actions["config"] = gilnav::cli::add_config_command(app);
   actions["replay"] = gilnav::cli::add_replay_command(app);
+  actions["sim"] = gilnav::cli::add_sim_command(app);
   actions["obsstats"] = gilnav::cli::add_obsstats_command(app);
   try {
     app.parse(argc, argv);

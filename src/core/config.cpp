@@ -139,6 +139,21 @@ Config Config::from_file(const std::string& path) {
   return from_string(text, path);
 }
 
+void Config::set(const std::string& key, const std::string& value, const std::string& where) {
+  Value v;
+  v.where = where;
+  v.items.push_back(value);
+  insert(key, v);
+}
+
+void Config::set(const std::string& key, const std::vector<std::string>& values, const std::string& where) {
+  Value v;
+  v.where = where;
+  v.is_list = true;
+  v.items = values;
+  insert(key, v);
+}
+
 void Config::set_override(const std::string& assignment) {
   const size_t eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)

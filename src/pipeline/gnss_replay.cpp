@@ -61,6 +61,9 @@ RunSummary run_gnss_replay(const RunConfig& cfg, const std::string& config_yaml,
   if (ppp) filter = std::make_unique<PppFilter>(cfg.ppp, cfg.signals, *products.precise_source, products.antennas.get(),
                                                 products.biases.get(), reader.header(), cfg.run.mode == "ppp_static");
 
+  if (cfg.extrinsics.p_b_antenna_m.head<2>().norm() > 0.0)
+    sum.warnings.push_back("extrinsics.p_b_antenna_m: the horizontal lever arm is not applied by the GNSS-only mode " +
+                           cfg.run.mode + " (no attitude); positions are those of the antenna shifted vertically");
   Trajectory traj;
   traj.source = out_dir + "/trajectory.csv";
   std::map<std::string, double> sat_sum;
@@ -106,6 +109,13 @@ RunSummary run_gnss_replay(const RunConfig& cfg, const std::string& config_yaml,
         used = filter->last_used_per_system();
       }
       if (out) {
+        // Antenna -> IMU point for a level vehicle: the body z axis is the local down.
+        const double lz = cfg.extrinsics.p_b_antenna_m.z();
+        if (lz != 0.0) {
+          const Geodetic g = geodetic_from_ecef(out->p_ecef);
+          const Eigen::Vector3d up = R_enu_ecef(g.lat, g.lon).row(2).transpose();
+          out->p_ecef += lz * up;
+        }
         ++sum.epochs_solved;
         for (const auto& kv : used) sat_sum[kv.first] += kv.second;
         traj.epochs.push_back(*out);

@@ -38,9 +38,17 @@ void RunOptions::load(Config& cfg) {
   if (start && end && *end < *start) throw ConfigError(cfg.origin(), "run.end_tow", "the run ends before it starts");
 }
 
+void ExtrinsicsOptions::load(Config& cfg) {
+  std::vector<double> v{p_b_antenna_m.x(), p_b_antenna_m.y(), p_b_antenna_m.z()};
+  cfg.get("extrinsics.p_b_antenna_m", v);
+  if (v.size() != 3) throw ConfigError(cfg.origin(), "extrinsics.p_b_antenna_m", "expected [x, y, z] in metres");
+  p_b_antenna_m = Eigen::Vector3d(v[0], v[1], v[2]);
+}
+
 RunConfig RunConfig::load(Config& cfg) {
   RunConfig rc;
   rc.run.load(cfg);
+  rc.extrinsics.load(cfg);
   rc.input.load(cfg);
   rc.output.load(cfg);
   rc.signals.load(cfg);

@@ -24,6 +24,11 @@ class Config {
   // "a.b.c=value" (value in YAML flow syntax: 3.5, true, text, [G, E]). Throws ConfigError when malformed.
   void set_override(const std::string& assignment);
 
+  // Sets a key from code (e.g. the files a dataset manifest names), as a scalar or a list of plain
+  // values; `where` is reported in errors (e.g. "DIR/manifest.yaml"). Wins over the file like --set.
+  void set(const std::string& key, const std::string& value, const std::string& where);
+  void set(const std::string& key, const std::vector<std::string>& values, const std::string& where);
+
   bool has(const std::string& key) const { return values_.count(key) > 0; }
   const std::string& origin() const { return origin_; }
 

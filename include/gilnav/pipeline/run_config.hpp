@@ -2,6 +2,7 @@
 // error (Config::require_all_used), so a typo never passes silently.
 #pragma once
 
+#include <Eigen/Core>
 #include <optional>
 #include <string>
 #include <vector>
@@ -45,8 +46,18 @@ struct RunOptions {
   void load(Config& cfg);
 };
 
+// Sensor placement on the vehicle (body frame FRD at the IMU, the point the trajectory refers to).
+struct ExtrinsicsOptions {
+  // IMU -> GNSS antenna reference point, body FRD [m]. GNSS-only modes have no attitude: they move
+  // their antenna solution to the IMU point assuming a level vehicle, which is exact for the vertical
+  // component only (a horizontal part is reported in the run summary and left uncorrected).
+  Eigen::Vector3d p_b_antenna_m = Eigen::Vector3d::Zero();
+  void load(Config& cfg);  // key: extrinsics.p_b_antenna_m
+};
+
 struct RunConfig {
   RunOptions run;
+  ExtrinsicsOptions extrinsics;
   InputOptions input;
   OutputOptions output;
   SignalPriorities signals;

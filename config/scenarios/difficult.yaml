@@ -1,0 +1,61 @@
+# difficult: narrow streets between high-rise blocks, like the GIL paper's second experiment: about
+# 7-8 satellites of GPS + Galileo + BeiDou received on average, PDOP often above 6.
+# Every key is documented in include/gilnav/sim/scenario.hpp; units are in the key names.
+scenario:
+  name: difficult
+  description: narrow high-rise streets, few satellites, poor geometry
+  seed: 1
+  duration_s: 180
+  start_week: 2200          # week 2200 began on Sunday 2022-03-06
+  start_tow_s: 349200       # Thursday 2022-03-10 01:00 GPST
+  origin_lat_deg: 30.58     # Wuhan city centre
+  origin_lon_deg: 114.29
+  origin_h_m: 25.0
+route:
+  block_length_m: 140
+  block_length_jitter_m: 30
+  turn_probability: 0.5
+  cruise_speed_m_s: 8.0
+  max_accel_m_s2: 1.2
+  stop_probability: 0.4
+  stop_min_s: 5
+  stop_max_s: 20
+  lane_change_probability: 0.3
+  hill_probability: 0.2
+  hill_rise_max_m: 2.0
+scene:
+  density: dense
+  street_width_m: 18
+  height_min_m: 40
+  height_max_m: 120
+  building_probability: 0.95
+  gap_min_m: 1
+  gap_max_m: 5
+  tree_probability: 0.4
+imu:
+  grade: mems
+  rate_hz: 200
+lidar:
+  enabled: true
+  model: vlp16
+  p_b_l_m: [0.0, 0.0, -1.5]
+gnss:
+  systems: [G, E, C]
+  interval_s: 1
+  elevation_mask_deg: 10
+  p_b_antenna_m: [0.0, 0.0, -1.2]
+  code_sigma_m: 0.3
+  phase_sigma_m: 0.003
+  noise_from_cn0: true
+  noise_cn0_ref_dbhz: 47
+  cn0_zenith_dbhz: 48
+  cn0_horizon_dbhz: 36
+  cn0_fading_sigma_db: 3.0
+  code_track_min_cn0_dbhz: 26
+  phase_track_min_cn0_dbhz: 30
+  phase_lock_time_s: 3
+  slip_probability_ref: 0.002
+  slip_on_path_switch: true
+  nlos_cn0_loss_db: 12
+  diffuse_code_sigma_m: 0.4
+  diffuse_phase_sigma_m: 0.003

@@ -1,0 +1,36 @@
+# open_sky: a drive through open country (low sparse buildings): every satellite above the mask on
+# the direct path. The reference scenario for the outside-reader checks (RTKLIB SPP and PPP).
+# Every key is documented in include/gilnav/sim/scenario.hpp; units are in the key names.
+scenario:
+  name: open_sky
+  description: open country, no blockage
+  seed: 1
+  duration_s: 180
+  start_week: 2200
+  start_tow_s: 349200
+  origin_lat_deg: 30.53
+  origin_lon_deg: 114.36
+  origin_h_m: 25.0
+route:
+  block_length_m: 250
+  turn_probability: 0.3
+  cruise_speed_m_s: 12.0
+  stop_probability: 0.1
+scene:
+  density: open_sky
+  street_width_m: 40
+  pole_spacing_m: 40
+  tree_probability: 0.1
+imu:
+  grade: mems
+  rate_hz: 200
+lidar:
+  enabled: true
+  model: vlp16
+gnss:
+  systems: [G, E, C]
+  interval_s: 1
+  elevation_mask_deg: 10
+  p_b_antenna_m: [0.0, 0.0, -1.2]
+  code_sigma_m: 0.3
+  phase_sigma_m: 0.003

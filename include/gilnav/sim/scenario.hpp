@@ -1,0 +1,101 @@
+// Simulator scenarios (issue 4): one YAML file (config/scenarios/NAME.yaml) holds every parameter of a
+// simulated drive: where and when, the route, the city, the IMU grade, the LiDAR, the GNSS receiver and
+// constellations. Scenario::load reads it through Config (unknown keys and impossible values are errors
+// naming the key and file:line), derives the seeds of every random part from one master seed, and
+// builds the route (explicit waypoints, or a walk on a street grid drawn from the seed that is long
+// enough for the requested duration).
+//
+// Keys (units in the names; defaults in Scenario):
+//   scenario.name, scenario.description, scenario.seed, scenario.duration_s, scenario.start_week,
+//   scenario.start_tow_s, scenario.origin_lat_deg, scenario.origin_lon_deg, scenario.origin_h_m
+//   route.waypoints_en_m ([e0, n0, e1, n1, ...]; empty: grid walk), route.block_length_m,
+//   route.block_length_jitter_m, route.turn_probability, route.turn_radius_m, route.turn_transition_m,
+//   route.cruise_speed_m_s, route.max_accel_m_s2, route.stop_probability, route.stop_min_s,
+//   route.stop_max_s, route.lane_change_probability, route.hill_probability, route.hill_rise_max_m,
+//   route.coordinated_turn_fraction, route.start_hold_s
+//   scene.* (SceneOptions: density open_sky|suburban|dense, street_width_m, building_*, gap_*,
+//   height_min_m/height_max_m/building_probability (negative: the density preset), pole_*, tree_probability,
+//   kerb_offset_m, tunnel, tunnel_start_m, tunnel_length_m, tunnel_height_m, overpass, overpass_s_m, ...)
+//   imu.* (ImuErrorOptions::load) and imu.rate_hz
+//   lidar.enabled, lidar.model (vlp16|hdl32e), lidar.rotation_hz, lidar.range_noise_m,
+//   lidar.min_range_m, lidar.max_range_m, lidar.p_b_l_m, lidar.rpy_b_l_deg, lidar.motion_distortion
+//   gnss.* (GnssObsSimOptions: systems, interval_s, elevation_mask_deg, code/phase/doppler sigmas,
+//   C/N0 profile, receiver clock, gps_l5), gnss.p_b_antenna_m (IMU -> antenna lever arm, body FRD),
+//   gnss.scene_visibility, gnss.base (a static open-sky base station), gnss.base_offset_enu_m,
+//   tracking (GnssObsSimOptions): gnss.cn0_fading_sigma_db, gnss.cn0_fading_tau_s, gnss.cn0_band2_offset_db, gnss.noise_from_cn0,
+//   gnss.noise_cn0_ref_dbhz, gnss.code_track_min_cn0_dbhz, gnss.phase_track_min_cn0_dbhz,
+//   gnss.phase_lock_time_s, gnss.slip_probability_ref, gnss.slip_cn0_ref_dbhz, gnss.slip_db_per_decade,
+//   gnss.slip_on_path_switch; visibility (GnssVisibilityOptions): gnss.nlos_cn0_loss_db,
+//   gnss.reflection_max_distance_m, gnss.multipath, gnss.reflection_coefficient,
+//   gnss.correlator_spacing_chips, gnss.diffuse_code_sigma_m, gnss.diffuse_phase_sigma_m, gnss.diffuse_tau_s
+//   constellation.* (ConstellationOptions: gps_sats_per_plane, galileo, beidou, beidou_igso, beidou_geo,
+//   nav_interval_s, clock_*), products.sp3_interval_s, products.clk_interval_s
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "gilnav/sim/constellation.hpp"
+#include "gilnav/sim/gnss_obs_sim.hpp"
+#include "gilnav/sim/gnss_visibility.hpp"
+#include "gilnav/sim/imu_synth.hpp"
+#include "gilnav/sim/lidar_sim.hpp"
+#include "gilnav/sim/scene.hpp"
+#include "gilnav/sim/trajectory_generator.hpp"
+
+namespace gilnav {
+
+class Config;
+
+// Street-grid walk (used when no waypoints are given).
+struct RouteOptions {
+  std::vector<double> waypoints_en_m;  // explicit route: east/north pairs [m]
+  double block_length_m = 120.0;       // intersection spacing
+  double block_length_jitter_m = 0.0;  // +- uniform on each block
+  double turn_probability = 0.5;       // at an intersection (left or right with equal chance)
+  double stop_probability = 0.3;       // full stop before a turn (traffic light)
+  double stop_min_s = 5.0, stop_max_s = 20.0;
+  double lane_change_probability = 0.3;  // per straight leg
+  double hill_probability = 0.3;         // per straight leg
+  double hill_rise_max_m = 3.0;
+};
+
+struct Scenario {
+  std::string name = "custom";
+  std::string description;
+  std::string source;          // file it was loaded from
+  std::uint64_t seed = 1;      // master seed (the parts' seeds are derived from it)
+  double duration_s = 180.0;   // simulated span from the drive start [s]
+
+  RouteOptions route;
+  TrajectoryOptions trajectory;  // waypoints filled in by load()
+  SceneOptions scene;
+  // Tunnel / overpass placement along the route arc length (scene.tunnel_s0_m/s1_m derived from these).
+  ImuErrorOptions imu;
+  double imu_rate_hz = 200.0;
+  bool lidar_enabled = true;
+  LidarOptions lidar;
+  GnssObsSimOptions gnss;
+  GnssVisibilityOptions visibility;
+  bool scene_visibility = true;          // false: every satellite above the mask is line of sight
+  Eigen::Vector3d p_b_antenna_m{0.0, 0.0, -1.0};  // IMU -> GNSS antenna, body FRD [m]
+  bool base_station = true;
+  Eigen::Vector3d base_offset_enu_m{300.0, 200.0, 30.0};  // from the route origin (a rooftop)
+  ConstellationOptions constellation;
+  double sp3_interval_s = 300.0;
+  double clk_interval_s = 30.0;
+
+  // Reads every key (rejecting unknown ones) and builds the route. seed_override >= 0 replaces
+  // scenario.seed (the --seed of `gilnav sim`). Throws ConfigError naming the key.
+  static Scenario load(Config& cfg, long long seed_override = -1);
+};
+
+// Seed of a part ("scene", "imu", ...) from the master seed (SplitMix64 of seed and a hash of the name).
+std::uint64_t derive_seed(std::uint64_t master, const std::string& part);
+
+// Grid-walk waypoints (east/north pairs) of at least min_length_m, deterministic for the seed.
+std::vector<Eigen::Vector2d> grid_walk_waypoints(const RouteOptions& opt, double min_length_m, std::uint64_t seed);
+
+}  // namespace gilnav
