@@ -12,6 +12,7 @@
 #include "gilnav/core/frames.hpp"
 #include "gilnav/ins/earth_model.hpp"
 #include "gilnav/sim/trajectory_generator.hpp"
+#include "reference_ins.hpp"
 
 namespace gilnav {
 namespace {
@@ -123,39 +124,17 @@ TEST(ImuSynth, ZeroErrorIntegrationReproducesTruth) {
   }
 }
 
-// A conventional increment mechanization in the ECEF frame (two-sample coning and sculling, rotation of
-// the velocity increment, midpoint gravity and Coriolis, trapezoidal position), as the project's INS will
-// consume the IMU text file. Integrates from m[0].t.
-State integrate_increments(const Truth& t0, const std::vector<ImuMeasurement>& m) {
-  const Eigen::Vector3d w_ie = w_ie_ecef();
-  Eigen::Vector3d p = t0.p_ecef, v = t0.v_ecef;
-  Eigen::Matrix3d R = t0.R_e_b;
-  for (size_t k = 1; k < m.size(); ++k) {
-    const double dt = m[k].dt;
-    const Eigen::Vector3d &th = m[k].dtheta_b, &dv = m[k].dv_b, &th0 = m[k - 1].dtheta_b, &dv0 = m[k - 1].dv_b;
-    const Eigen::Vector3d dv_f = dv + 0.5 * th.cross(dv) + (th0.cross(dv) + dv0.cross(th)) / 12.0;
-    const Eigen::Vector3d dv_e = (Eigen::Matrix3d::Identity() - 0.5 * dt * skew(w_ie)) * R * dv_f;
-    Eigen::Vector3d v_new = v + dv_e;
-    for (int it = 0; it < 2; ++it) {
-      const Eigen::Vector3d v_mid = 0.5 * (v + v_new), p_mid = p + 0.5 * dt * v_mid;
-      v_new = v + dv_e + (gravity_ecef(p_mid) - 2.0 * w_ie.cross(v_mid)) * dt;
-    }
-    p += 0.5 * dt * (v + v_new);
-    v = v_new;
-    R = so3_exp(-w_ie * dt) * R * so3_exp(th + th0.cross(th) / 12.0);
-  }
-  State s{p, v, Eigen::Quaterniond(R).coeffs()};
-  return s;
-}
-
 TEST(ImuSynth, ZeroErrorIncrementMechanizationReproducesTruth) {
   const TrajectoryGenerator g(demo_trajectory_options());
   ImuSynthesizer synth(ImuErrorOptions::preset(ImuGrade::Ideal), 200.0);
   const std::vector<ImuMeasurement> m = synth.generate(g, 0.0, 60.0);
-  const State s = integrate_increments(g.sample(0.0), m);
+  const Truth t0 = g.sample(0.0);
+  std::vector<ImuRecord> rec = imu_records(m);
+  rec[0].dt = m[0].dt;
+  const test::RefInsState s = test::integrate_increments_ecef({t0.p_ecef, t0.v_ecef, t0.R_e_b}, rec);
   const Truth tr = g.sample(60.0);
-  const double dp = (s.p - tr.p_ecef).norm(), dv = (s.v - tr.v_ecef).norm();
-  const double datt = so3_log(tr.R_e_b.transpose() * R_of(s.q)).norm();
+  const double dp = (s.p_ecef - tr.p_ecef).norm(), dv = (s.v_ecef - tr.v_ecef).norm();
+  const double datt = so3_log(tr.R_e_b.transpose() * s.R_e_b).norm();
   std::printf("zero-error increment mechanization after 60 s: position %.3e m, velocity %.3e m/s, attitude %.3e rad\n", dp, dv, datt);
   EXPECT_LT(dp, 0.01);
   EXPECT_LT(datt, 1e-4);

@@ -17,6 +17,7 @@
 #include "gilnav/pipeline/dataset_input.hpp"
 #include "gilnav/sim/dataset.hpp"
 #include "gilnav/sim/scenario.hpp"
+#include "reference_ins.hpp"
 #include "test_util.hpp"
 
 namespace gilnav {
@@ -180,6 +181,80 @@ TEST(SimDataset, ReplayDatasetAndEvaluate) {
   EXPECT_EQ(j["epochs"].get<int>(), 91);
   EXPECT_LT(h_rms, 1.5);
   EXPECT_LT(std::abs(u_mean), 1.0);  // without the 1.2 m lever arm this would be about +1.2 m
+  fs::remove_all(dir);
+}
+
+// Consistency through the files: with an ideal IMU, integrating imu.csv from the truth at the start
+// reproduces truth.csv after 60 s of driving (turns, stops, hills) to better than 1 cm.
+TEST(SimDataset, IdealImuFileIntegratesToTheTruthFile) {
+  const fs::path dir = test::temp_dir("sim_imu");
+  ASSERT_EQ(sim("--scenario partly_blocked --set imu.grade=ideal --set scenario.duration_s=60 --set lidar.enabled=false --out '" +
+                dir.string() + "'").status, 0);
+  const Trajectory truth = read_trajectory((dir / "truth.csv").string());
+  const ImuData imu = read_imu_file((dir / "imu.csv").string());
+  ASSERT_EQ(truth.epochs.size(), imu.records.size());
+  const TrajectoryEpoch& a = truth.epochs.front();
+  const TrajectoryEpoch& b = truth.epochs.back();
+  ASSERT_TRUE(a.v_ecef && a.attitude && b.attitude);
+  const Geodetic g = geodetic_from_ecef(a.p_ecef);
+  const Eigen::Matrix3d R_e_b = R_ned_ecef(g.lat, g.lon).transpose() * R_n_b_from_euler(*a.attitude);
+  const test::RefInsState s = test::integrate_increments_ecef({a.p_ecef, *a.v_ecef, R_e_b}, imu.records);
+  const double dp = (s.p_ecef - b.p_ecef).norm();
+  const double travelled = (b.p_ecef - a.p_ecef).norm();
+  std::printf("ideal imu.csv integrated over 60 s (%.0f m from the start): position error %.2e m\n", travelled, dp);
+  EXPECT_GT(travelled, 100.0);
+  EXPECT_LT(dp, 0.01);
+  fs::remove_all(dir);
+}
+
+// Antenna truth (IMU point + lever arm, level vehicle) for comparing receiver-point solutions.
+double rtklib_mean_3d_error(const std::string& pos, const Trajectory& truth, double lever_up_m, double from_s, int* n_out) {
+  const Trajectory est = read_trajectory(pos);
+  double sum = 0.0;
+  int n = 0;
+  size_t j = 0;
+  for (const auto& e : est.epochs) {
+    if (e.t - truth.epochs.front().t < from_s) continue;
+    while (j + 1 < truth.epochs.size() && truth.epochs[j].t < e.t - 1e-6) ++j;
+    if (std::abs(truth.epochs[j].t - e.t) > 1e-3) continue;
+    const Geodetic g = geodetic_from_ecef(truth.epochs[j].p_ecef);
+    const Eigen::Vector3d up = R_enu_ecef(g.lat, g.lon).row(2).transpose();
+    sum += (e.p_ecef - (truth.epochs[j].p_ecef + lever_up_m * up)).norm();
+    ++n;
+  }
+  *n_out = n;
+  return n ? sum / n : 1e9;
+}
+
+// An outside reader agrees: RTKLIB SPP on open_sky is within a few metres, and its kinematic PPP with
+// the simulated SP3/CLK converges.
+TEST(SimDataset, RtklibSppAndPppOnOpenSky) {
+  if (test::run("command -v rnx2rtkp").status != 0) GTEST_SKIP() << "rnx2rtkp not installed (Debian package rtklib)";
+  const fs::path dir = test::temp_dir("sim_rtklib");
+  ASSERT_EQ(sim("--scenario open_sky --set scenario.duration_s=1200 --set lidar.enabled=false --out '" + dir.string() + "'").status, 0);
+  const std::string spp_conf = test::write_file(dir / "spp.conf",
+                                                "pos1-posmode =single\npos1-navsys =41\npos1-elmask =10\n"
+                                                "pos1-ionoopt =brdc\npos1-tropopt =saas\nout-solformat =xyz\n");
+  const std::string ppp_conf = test::write_file(dir / "ppp.conf",
+                                                "pos1-posmode =ppp-kine\npos1-frequency =l1+l2\npos1-navsys =1\n"
+                                                "pos1-elmask =10\npos1-ionoopt =dual-freq\npos1-tropopt =est-ztd\n"
+                                                "pos1-sateph =precise\npos2-armode =off\nout-solformat =xyz\n");
+  const std::string g = "'" + (dir / "gnss").string() + "/";
+  ASSERT_EQ(test::run("rnx2rtkp -k '" + spp_conf + "' -o '" + (dir / "spp.pos").string() + "' " + g + "rover.obs' " + g +
+                      "nav.rnx' 2>/dev/null").status, 0);
+  ASSERT_EQ(test::run("rnx2rtkp -k '" + ppp_conf + "' -o '" + (dir / "ppp.pos").string() + "' " + g + "rover.obs' " + g +
+                      "nav.rnx' " + g + "orbit.sp3' " + g + "clock.clk' 2>/dev/null").status, 0);
+  const Trajectory truth = read_trajectory((dir / "truth.csv").string());
+  const double lever_up = 1.2;  // open_sky.yaml gnss.p_b_antenna_m = [0, 0, -1.2]
+  int n_spp = 0, n_ppp = 0;
+  const double e_spp = rtklib_mean_3d_error((dir / "spp.pos").string(), truth, lever_up, 0.0, &n_spp);
+  const double e_ppp = rtklib_mean_3d_error((dir / "ppp.pos").string(), truth, lever_up, 900.0, &n_ppp);
+  std::printf("RTKLIB on open_sky: SPP %d epochs, mean 3D error %.2f m; kinematic PPP after 15 min %d epochs, mean 3D %.3f m\n",
+              n_spp, e_spp, n_ppp, e_ppp);
+  EXPECT_GT(n_spp, 1150);
+  EXPECT_LT(e_spp, 3.0);
+  EXPECT_GT(n_ppp, 250);
+  EXPECT_LT(e_ppp, 0.3);
   fs::remove_all(dir);
 }
 
