@@ -47,13 +47,22 @@ Action add_sim_command(CLI::App& app) {
   cmd->add_option("--seed", *seed, "Master seed (overrides scenario.seed): another seed, another city and noise")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--set", *sets, "Override a key: --set scenario.duration_s=300 (repeatable)");
-  cmd->add_option("--out", *out, "Output folder (manifest.yaml, truth.csv, imu.csv, gnss/, lidar/)")->required();
-  return [scenario, out, seed, sets]() {
+  auto print = std::make_shared<bool>(false);
+  cmd->add_option("--out", *out, "Output folder (manifest.yaml, truth.csv, imu.csv, gnss/, lidar/)");
+  cmd->add_flag("--print-scenario", *print,
+                "Print the effective scenario (every key with its value or default) and exit without simulating");
+  return [scenario, out, seed, sets, print]() {
     const auto t0 = std::chrono::steady_clock::now();
     const std::string path = resolve_scenario(*scenario);
     Config cfg = Config::from_file(path);
     for (const auto& s : *sets) cfg.set_override(s);
     const Scenario sc = Scenario::load(cfg, *seed);
+    if (*print) {
+      std::printf("# effective scenario of %s (seed %llu)\n%s", path.c_str(), static_cast<unsigned long long>(sc.seed),
+                  cfg.effective_yaml().c_str());
+      return 0;
+    }
+    if (out->empty()) throw Error("--out DIR is required (or --print-scenario)");
     std::printf("gilnav sim: scenario %s (%s), seed %llu, %.0f s\n", sc.name.c_str(), path.c_str(),
                 static_cast<unsigned long long>(sc.seed), sc.duration_s);
     const DatasetResult r = write_sim_dataset(sc, cfg.effective_yaml(), *out, [](const std::string& m) {
