@@ -18,6 +18,9 @@ namespace {
 // Block kinds of the PPP state.
 enum Kind : int { kPos = 0, kClock = 1, kZwd = 2, kGrad = 3, kAmb = 4 };
 constexpr int kCapacity = 3 + kNumGnssSystems + 1 + 2 + 90;
+// Post-fit residual variance below this share of the observation's variance: the observation has no
+// redundancy (e.g. the phase of a just-restarted ambiguity) and is not tested.
+constexpr double kMinRedundancy = 1e-4;
 
 std::string antex_freq(GnssSystem s, char band) { return std::string(1, system_letter(s)) + "0" + std::string(1, band); }
 
@@ -72,6 +75,7 @@ PppFilter::PppFilter(const PppOptions& opt, const SignalPriorities& signals, con
       static_mode_(static_mode),
       gate_(opt.gate_probability),
       state_(kCapacity),
+      prior_(kCapacity),
       slips_(opt.slip),
       tracks_(kMaxSatIndex) {
   rows_.reserve(64);
@@ -94,6 +98,11 @@ void PppFilter::warn_once(const std::string& key, const std::string& text) {
   if (warned_[key]) return;
   warned_[key] = true;
   warnings_.push_back(text);
+}
+
+void PppFilter::reset_ambiguity(const Row& r, EkfState* state) {
+  state->reset_block({kAmb, r.sat.index()}, opt_.ambiguity_sigma_m * opt_.ambiguity_sigma_m);
+  tracks_[static_cast<size_t>(r.sat.index())].amb_m = r.phase_if_m - r.code_if_m;
 }
 
 void PppFilter::initialize(const ObsEpoch& epoch, const SppSolution& spp) {
@@ -262,6 +271,9 @@ std::optional<TrajectoryEpoch> PppFilter::feed(const ObsEpoch& epoch, const SppS
     si.lli1 = sig.phase1->lli;
     si.lli2 = sig.phase2->lli;
     si.elevation_rad = r.mo.el_rad;
+    // The weighting model's per-frequency noise at this elevation: GF noise floor, MW prior sigma.
+    si.phase_sigma_m = opt_.phase_sigma_m * std::sqrt(1.0 + 1.0 / (s * s));
+    si.code_sigma_m = opt_.code_sigma_m * std::sqrt(1.0 + 1.0 / (s * s));
     const SlipResult slip = slips_.check(so.sat, si);
     const bool slipped = (slip.slip_band1 || slip.slip_band2) && !slip.has(slip_reason::kNew);
     const BlockKey ak{kAmb, so.sat.index()};
@@ -299,33 +311,81 @@ std::optional<TrajectoryEpoch> PppFilter::feed(const ObsEpoch& epoch, const SppS
     return r.mo.range_m + clock_m_[static_cast<size_t>(r.sat.system)] - kSpeedOfLightMps * r.st.dt_s + r.mo.tropo_a_priori_m +
            r.mo.wet_mapping * zwd_m_ + r.mo.grad_n * grad_n_ + r.mo.grad_e * grad_e_;
   };
-  int code_used = 0;
-  for (Row& r : rows) {
-    const double computed = fill_common(r);
-    meas_.residual = r.code_if_m - computed;
-    meas_.variance = r.var_code;
-    const UpdateOutcome o = state_.update(meas_, &gate_);
-    r.code_ok = o == UpdateOutcome::Applied;
-    if (r.code_ok) ++code_used;
-    else ++counts_[o == UpdateOutcome::RejectedChiSquare ? kCodeChi2 : kCodeNum];
-  }
-  int phase_used = 0;
-  for (Row& r : rows) {
+  // The epoch's code and phase observations, two per row (code at 2i, phase at 2i+1).
+  const size_t n_obs = 2 * rows.size();
+  if (obs_.size() < n_obs) obs_.resize(n_obs);
+  obs_use_.assign(n_obs, 1);
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const Row& r = rows[i];
     SatTrack& tr = tracks_[static_cast<size_t>(r.sat.index())];
-    const double computed = fill_common(r) + r.mo.wind_up_m + tr.amb_m;
-    const int ca = state_.column({kAmb, r.sat.index()});
-    meas_.h.push_back({ca, 1.0});
-    meas_.residual = r.phase_if_m - computed;
-    meas_.variance = r.var_phase;
-    const UpdateOutcome o = state_.update(meas_, &gate_);
-    if (o == UpdateOutcome::Applied) {
-      ++phase_used;
-      ++used_per_system_[static_cast<size_t>(r.sat.system)];
+    const double computed = fill_common(r);
+    ScalarMeasurement& mc = obs_[2 * i];
+    mc.h.assign(meas_.h.begin(), meas_.h.end());
+    mc.residual = r.code_if_m - computed;
+    mc.variance = r.var_code;
+    ScalarMeasurement& mp = obs_[2 * i + 1];
+    mp.h.assign(meas_.h.begin(), meas_.h.end());
+    mp.h.push_back({state_.column({kAmb, r.sat.index()}), 1.0});
+    mp.residual = r.phase_if_m - (computed + r.mo.wind_up_m + tr.amb_m);
+    mp.variance = r.var_phase;
+  }
+  // Outlier detection that does not depend on the order of the observations. A sequential gate tests
+  // each observation against the state updated by the ones before it; with a kinematic position and a
+  // white-noise clock the first few are hardly tested at all, so a gross error early in the order (a
+  // reflected signal of a satellite reacquired with a new ambiguity) is taken in, and the good
+  // observations after it fail the gate, their ambiguities being reset. Instead (data snooping, Baarda
+  // 1968, in Kalman form): apply all observations, test every post-fit residual r_i with its variance
+  // R_i - H_i P+ H_i' (w-test, chi-square with 1 dof at gate_probability), exclude the single worst one
+  // that fails, restart from the prior and repeat. A rejected phase is taken as an undetected slip: its
+  // ambiguity restarts. Observations without redundancy (the phase of a new ambiguity) are not tested.
+  prior_ = state_;
+  // Terminates: every pass that does not break drops one observation.
+  for (bool first = true;; first = false) {
+    if (!first) state_ = prior_;
+    bool numerics_failed = false;
+    for (size_t j = 0; j < n_obs && !numerics_failed; ++j) {
+      if (!obs_use_[j] || state_.update(obs_[j], nullptr) == UpdateOutcome::Applied) continue;
+      // Numerically unusable: dropped (a phase restarts its ambiguity), and the epoch starts again.
+      numerics_failed = true;
+      obs_use_[j] = 0;
+      ++counts_[j % 2 == 0 ? kCodeNum : kPhaseNum];
+      if (j % 2 == 1) reset_ambiguity(rows[j / 2], &prior_);
+    }
+    if (numerics_failed) continue;
+    double worst = 0.0;
+    size_t iw = n_obs;
+    for (size_t j = 0; j < n_obs; ++j) {
+      if (!obs_use_[j]) continue;
+      const ScalarMeasurement& m = obs_[j];
+      double r = m.residual, hph = 0.0;
+      for (const auto& a : m.h) {
+        r -= a.second * state_.dx()(a.first);
+        for (const auto& b : m.h) hph += a.second * state_.P()(a.first, b.first) * b.second;
+      }
+      const double q = m.variance - hph;  // variance of the post-fit residual
+      if (!(q > kMinRedundancy * m.variance)) continue;
+      const double w2 = r * r / q;
+      if (w2 > worst) {
+        worst = w2;
+        iw = j;
+      }
+    }
+    if (iw == n_obs || gate_.pass(worst, 1)) break;
+    obs_use_[iw] = 0;
+    if (iw % 2 == 0) {
+      ++counts_[kCodeChi2];
     } else {
-      // A phase that does not fit is taken as an undetected slip: its ambiguity starts again.
-      ++counts_[o == UpdateOutcome::RejectedChiSquare ? kPhaseChi2 : kPhaseNum];
-      state_.reset_block({kAmb, r.sat.index()}, opt_.ambiguity_sigma_m * opt_.ambiguity_sigma_m);
-      tr.amb_m = r.phase_if_m - r.code_if_m;
+      ++counts_[kPhaseChi2];
+      reset_ambiguity(rows[iw / 2], &prior_);
+    }
+  }
+  int code_used = 0, phase_used = 0;
+  for (size_t i = 0; i < rows.size(); ++i) {
+    rows[i].code_ok = obs_use_[2 * i] != 0;
+    if (rows[i].code_ok) ++code_used;
+    if (obs_use_[2 * i + 1]) {
+      ++phase_used;
+      ++used_per_system_[static_cast<size_t>(rows[i].sat.system)];
     }
   }
   // Fold the error estimate into the nominal state.

@@ -49,6 +49,7 @@ void CycleSlipOptions::validate() const {
   if (!(gf_threshold_m > 0.0)) bad("gf_threshold_m must be > 0");
   if (!(gf_scale_elevation_deg >= 0.0 && gf_scale_elevation_deg <= 90.0)) bad("gf_scale_elevation_deg must be in [0, 90]");
   if (!(gf_max_scale >= 1.0)) bad("gf_max_scale must be >= 1");
+  if (!(gf_sigma_factor >= 0.0)) bad("gf_sigma_factor must be >= 0");
   if (gf_fit_points < 1 || gf_fit_points > kMaxGfFitPoints)
     bad("gf_fit_points must be in [1, " + std::to_string(kMaxGfFitPoints) + "]");
   if (!(mw_sigma_factor > 0.0)) bad("mw_sigma_factor must be > 0");
@@ -91,12 +92,13 @@ void CycleSlipDetector::push_gf(SatState& s, const GpsTime& t, double gf_m) cons
   s.gf_count = std::min(s.gf_count + 1, options_.gf_fit_points);
 }
 
-// GF predicted at t: least-squares line through the arc values when there are >= 3, else the last
-// value. Times are taken relative to t so the fit is well conditioned.
-double CycleSlipDetector::predict_gf(const SatState& s, const GpsTime& t, int* points) const {
+// GF predicted at t: least-squares line through the arc values when there are >= kMinGfFitPoints,
+// else the last value. Times are taken relative to t so the fit is well conditioned.
+double CycleSlipDetector::predict_gf(const SatState& s, const GpsTime& t, int* points, double* variance_factor) const {
   const int n = s.gf_count;
   const int last = (s.gf_head + options_.gf_fit_points - 1) % options_.gf_fit_points;
   *points = 1;
+  *variance_factor = 1.0;
   if (n < kMinGfFitPoints) return s.gf_m[static_cast<size_t>(last)];
   double sx = 0.0, sy = 0.0;
   for (int i = 0; i < n; ++i) {
@@ -112,6 +114,7 @@ double CycleSlipDetector::predict_gf(const SatState& s, const GpsTime& t, int* p
   }
   if (sxx <= 0.0) return s.gf_m[static_cast<size_t>(last)];
   *points = n;
+  *variance_factor = 1.0 / n + mx * mx / sxx;
   return my - (sxy / sxx) * mx;  // value of the line at x = 0
 }
 
@@ -207,8 +210,12 @@ SlipResult CycleSlipDetector::check(const SatId& sat, const SlipInput& in) {
       const double age_s = in.time - s.gf_time[static_cast<size_t>(last)];
       if (age_s > 0.0 && age_s <= options_.max_gap_s) {
         r.gf_tested = true;
-        r.gf_predicted_m = predict_gf(s, in.time, &r.gf_fit_points);
+        double variance_factor = 1.0;
+        r.gf_predicted_m = predict_gf(s, in.time, &r.gf_fit_points, &variance_factor);
         r.gf_threshold_m = options_.gf_threshold_m * gf_elevation_scale(options_, in.elevation_rad);
+        if (in.phase_sigma_m && *in.phase_sigma_m > 0.0 && options_.gf_sigma_factor > 0.0)
+          r.gf_threshold_m = std::max(r.gf_threshold_m, options_.gf_sigma_factor * std::sqrt(2.0) * *in.phase_sigma_m *
+                                                            std::sqrt(1.0 + variance_factor));
         if (std::abs(gf_m - r.gf_predicted_m) > r.gf_threshold_m) {
           r.reasons |= slip_reason::kGeometryFree;
           band_slip[0] = band_slip[1] = true;
@@ -231,10 +238,16 @@ SlipResult CycleSlipDetector::check(const SatId& sat, const SlipInput& in) {
       r.mw_mean_cycles = s.mw_mean_cycles;
       // Running variance with a prior of weight one epoch: short arcs are not trusted to be quiet.
       const double n = s.mw_count;
-      const double prior2 = options_.mw_prior_sigma_cycles * options_.mw_prior_sigma_cycles;
-      const double var = (n * std::max(s.mw_var_cycles2, 0.0) + prior2) / (n + 1.0);
+      // The prior is at least the MW noise of the caller's code sigma (low satellites are noisier).
+      double prior = options_.mw_prior_sigma_cycles;
+      if (in.code_sigma_m && *in.code_sigma_m > 0.0)
+        prior = std::max(prior, *in.code_sigma_m * std::hypot(f_hz[0], f_hz[1]) / (f_hz[0] + f_hz[1]) /
+                                    wide_lane_wavelength_m(f_hz[0], f_hz[1]));
+      const double var = (n * std::max(s.mw_var_cycles2, 0.0) + prior * prior) / (n + 1.0);
       r.mw_sigma_cycles = std::max(std::sqrt(var), options_.mw_min_sigma_cycles);
-      r.mw_threshold_cycles = std::max(options_.mw_sigma_factor * r.mw_sigma_cycles, options_.mw_min_threshold_cycles);
+      // The jump is taken from the running mean: its sigma includes the mean's, sigma / sqrt(n).
+      r.mw_threshold_cycles = std::max(options_.mw_sigma_factor * r.mw_sigma_cycles * std::sqrt(1.0 + 1.0 / n),
+                                       options_.mw_min_threshold_cycles);
       if (std::abs(mw_cycles - s.mw_mean_cycles) > r.mw_threshold_cycles) {
         r.reasons |= slip_reason::kMelbourneWubbena;
         band_slip[0] = band_slip[1] = true;

@@ -3,7 +3,8 @@
 // (white noise: the inter-system biases are their differences), zenith wet delay (random walk) with
 // optional north/east gradients, one ionosphere-free ambiguity per satellite (added when a satellite
 // rises or slips, removed when it has set). Ionosphere-free code and phase updates are applied
-// sequentially (Joseph form), each gated by a chi-square innovation test; a rejected phase resets that
+// sequentially (Joseph form); outliers are found on the post-fit residuals of the whole epoch, one at
+// a time (data snooping, independent of the order of the observations); a rejected phase resets that
 // satellite's ambiguity. Push-style: feed() one observation epoch at a time.
 #pragma once
 
@@ -56,7 +57,10 @@ struct PppOptions {
   double uncalibrated_satellite_sigma_factor = 2.0;
   std::vector<std::string> exclude_sats;
   PppModelOptions model;
-  CycleSlipOptions slip;  // keys ppp.slip_gf_threshold_m, ppp.slip_mw_sigma_factor, ppp.slip_max_gap_s
+  // Keys ppp.slip_gf_threshold_m, ppp.slip_mw_sigma_factor, ppp.slip_max_gap_s. The detector gets the
+  // per-frequency code and phase sigmas of the weighting model (code_sigma_m, phase_sigma_m at the
+  // satellite's elevation): GF noise floor (slip.gf_sigma_factor), MW prior sigma.
+  CycleSlipOptions slip;
   // Keys: ppp.* of the same names (model: ppp.solid_tide, ppp.satellite_antenna, ppp.galileo_fallback_pco_m,
   // ppp.receiver_antenna, ppp.shapiro, ppp.wind_up, ppp.mapping_function).
   void load(Config& cfg);
@@ -87,6 +91,9 @@ class PppFilter {
   void initialize(const ObsEpoch& epoch, const SppSolution& spp);
   void time_update(double dt, const SppSolution* spp);
   void warn_once(const std::string& key, const std::string& text);
+  struct Row;
+  // Restarts the ambiguity of the row's satellite in `state` (nominal value: phase minus code).
+  void reset_ambiguity(const Row& r, EkfState* state);
 
   PppOptions opt_;
   SignalPriorities signals_;
@@ -98,6 +105,7 @@ class PppFilter {
   std::array<bool, 100> has_glonass_fcn_{};
   ChiSquareGate gate_;
   EkfState state_;
+  EkfState prior_;  // state before the epoch's measurement updates (outlier detection restarts from it)
   CycleSlipDetector slips_;
   std::vector<SatTrack> tracks_;  // indexed by SatId::index()
   std::vector<SatId> excluded_;
@@ -112,7 +120,6 @@ class PppFilter {
   // Rejection counters by reason (names in ppp_filter.cpp): fixed arrays, nothing allocated per epoch.
   enum Reason : int { kExcluded, kNoDual, kGloFcn, kFreq, kNoProducts, kModel, kElevation, kEclipse, kCodeChi2, kCodeNum,
                       kPhaseChi2, kPhaseNum, kReasonCount };
-  struct Row;
   std::vector<Row> rows_;  // per-epoch work buffer, capacity kept
   std::array<int, kNumGnssSystems> used_per_system_{};
   std::array<int, kReasonCount> counts_{};
@@ -120,6 +127,8 @@ class PppFilter {
   std::vector<std::string> warnings_;
   std::map<std::string, bool> warned_;
   ScalarMeasurement meas_;  // reused buffer
+  std::vector<ScalarMeasurement> obs_;  // the epoch's code (2i) and phase (2i+1) updates, capacity kept
+  std::vector<char> obs_use_;           // still in the solution
 };
 
 }  // namespace gilnav

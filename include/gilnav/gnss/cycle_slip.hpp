@@ -24,6 +24,17 @@
 //            blind to the drift). Threshold gf_threshold_m, multiplied below gf_scale_elevation_deg by
 //            sin(gf_scale_elevation_deg) / sin(elevation), at most gf_max_scale (multipath and
 //            ionospheric gradients grow at low elevation); no scaling without an elevation.
+//            Noise floor: when the caller gives the epoch's per-frequency phase sigma (SlipInput::
+//            phase_sigma_m, its weighting model at this elevation), the threshold is at least
+//            gf_sigma_factor times the sigma of the residual, sqrt(2) phase_sigma_m sqrt(1 + c), with
+//            c the variance factor of the prediction (1 for the last value; 1/n + x_mean^2 / Sxx for
+//            the line, which also grows with the extrapolation across a gap). The fixed threshold is
+//            tuned for high satellites; the phase noise grows as 1/sin(el) at every elevation, and a
+//            short arc (1-2 values after a restart) predicts worse than a full one, so without the floor
+//            low satellites see false alarms that restart their arcs, which makes the next false alarm
+//            likelier still (on a simulated 1 Hz drive with 3 mm / sin(el) phase noise and two-ray
+//            multipath, 28 satellites: 424 GF/MW alarms in 20 min, 93 % of them below 20 deg, none of
+//            them a slip; with this floor and the MW prior below: 41, mostly MW on code multipath).
 //            Sensitivity: dGF = lambda1 dN1 - lambda2 dN2. GPS L1/L2: (1,0) 0.190 m, (0,1) -0.244 m,
 //            (1,1) -0.054 m (marginal at 0.05 m), (77,60) 0 exactly (lambda1/lambda2 = 60/77).
 //   MW       Melbourne-Wubbena combination in wide-lane cycles (signals.hpp), against the running mean
@@ -41,6 +52,13 @@
 //            misses ((4,3), (5,4) on GPS L1/L2, |dGF| < 3 cm) is not: the price of few false alarms from
 //            code multipath without a look-ahead (on ESBC the prior halves the MW-only flags, 35 -> 17
 //            per day; a floor of 2 cycles would give 6). After a slip the arc restarts.
+//            The jump is tested against the running mean, so its sigma is sigma sqrt(1 + 1/k) (the
+//            mean's own uncertainty: a factor 1.41 after one value, negligible on a long arc). When the
+//            caller gives the per-frequency code sigma (SlipInput::code_sigma_m), the prior sigma is at
+//            least the MW noise it implies, code_sigma_m sqrt(f1^2 + f2^2) / (f1 + f2) / lambda_WL (e.g.
+//            1.1 wide-lane cycles for GPS L1/L2 at 0.3 m / sin(15 deg)): it matters on short arcs only,
+//            a long arc's own scatter decides (on ESBC the code is much quieter than such a model: 0.2
+//            cycles at 10 deg, and 2-cycle wide-lane slips there are still caught).
 //            Sensitivity: dMW = dN1 - dN2 wide-lane cycles: (1,1) and (0.5,0.5) are invisible.
 //   DOPPLER  phase change against the integrated Doppler (per band with a Doppler), by default only
 //            when the epoch is single-frequency (no GF): with RINEX signs (phase "changes in the same
@@ -97,6 +115,7 @@ struct CycleSlipOptions {
   double gf_scale_elevation_deg = 15.0;    // below: threshold * sin(this) / sin(el); 0 disables
   double gf_max_scale = 3.0;               // cap of that scaling
   int gf_fit_points = 5;                   // GF values of the arc in the linear fit, 1..kMaxGfFitPoints
+  double gf_sigma_factor = 4.0;            // GF noise floor in sigmas (with SlipInput::phase_sigma_m); 0 = off
   double mw_sigma_factor = 4.0;            // MW threshold in running sigmas
   double mw_min_threshold_cycles = 1.5;    // MW threshold floor [wide-lane cycles]
   double mw_min_sigma_cycles = 0.1;        // floor of the running MW sigma [wide-lane cycles]
@@ -123,6 +142,9 @@ struct SlipInput {
   std::optional<double> doppler1_hz, doppler2_hz;      // RINEX Doppler [Hz]
   uint8_t lli1 = 0, lli2 = 0;                          // RINEX loss-of-lock indicators (0-7)
   std::optional<double> elevation_rad;                 // for the GF threshold scaling
+  // Per-frequency 1-sigma noise of this epoch's phase and code [m], e.g. the caller's weighting model
+  // at the satellite's elevation: floor of the GF threshold and of the MW prior sigma (see above).
+  std::optional<double> phase_sigma_m, code_sigma_m;
   // Receiver-clock term of this epoch's Doppler check [s] (CycleSlipDetector::doppler_clock_term_s).
   std::optional<double> doppler_clock_term_s;
 };
@@ -139,13 +161,13 @@ struct SlipResult {
   bool gf_tested = false;
   double gf_m = 0.0;            // current geometry-free phase
   double gf_predicted_m = 0.0;  // prediction from the arc
-  double gf_threshold_m = 0.0;  // after elevation scaling
+  double gf_threshold_m = 0.0;  // after elevation scaling and the noise floor
   int gf_fit_points = 0;        // arc values used in the prediction
 
   bool mw_tested = false;
   double mw_cycles = 0.0;            // current MW [wide-lane cycles]
   double mw_mean_cycles = 0.0;       // running mean of the arc before this epoch
-  double mw_sigma_cycles = 0.0;      // running sigma (floored) before this epoch
+  double mw_sigma_cycles = 0.0;      // running sigma (with its prior, floored) before this epoch
   double mw_threshold_cycles = 0.0;  // threshold used
   int mw_count = 0;                  // arc values in the mean before this epoch
 
@@ -207,7 +229,8 @@ class CycleSlipDetector {
   SatState& state(const SatId& sat);
   void restart_arcs(SatState& s) const;
   void push_gf(SatState& s, const GpsTime& t, double gf_m) const;
-  double predict_gf(const SatState& s, const GpsTime& t, int* points) const;
+  // *variance_factor: variance of the prediction over that of one GF value.
+  double predict_gf(const SatState& s, const GpsTime& t, int* points, double* variance_factor) const;
 
   // Band-k Doppler/phase residual before the clock term [cycles], nullopt when not computable.
   std::optional<double> raw_doppler_residual(const SatState& s, const SlipInput& in, int k, double* dt_s) const;
