@@ -1,22 +1,33 @@
 // Simulated GNSS observations (sim/gnss_obs_sim): consistency with the project's own models, SPP,
 // RINEX round trip, cycle slips, NLOS, and RTKLIB SPP on the written files.
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <sstream>
 #include <tuple>
 
 #include "gilnav/core/error.hpp"
 #include "gilnav/core/frames.hpp"
+#include "gilnav/core/strings.hpp"
 #include "gilnav/filter/spp.hpp"
 #include "gilnav/gnss/ephemeris.hpp"
 #include "gilnav/gnss/geometry.hpp"
 #include "gilnav/gnss/klobuchar.hpp"
+#include "gilnav/gnss/ppp_model.hpp"
+#include "gilnav/gnss/relativity.hpp"
+#include "gilnav/gnss/satellite_attitude.hpp"
+#include "gilnav/gnss/solid_tide.hpp"
+#include "gilnav/gnss/sun_moon.hpp"
+#include "gilnav/gnss/wind_up.hpp"
+#include "gilnav/io/antex.hpp"
+#include "gilnav/io/antex_writer.hpp"
 #include "gilnav/gnss/satellite_source.hpp"
 #include "gilnav/gnss/signal_selection.hpp"
 #include "gilnav/gnss/signals.hpp"
@@ -25,6 +36,7 @@
 #include "gilnav/io/rinex_nav_writer.hpp"
 #include "gilnav/io/rinex_obs.hpp"
 #include "gilnav/io/rinex_obs_writer.hpp"
+#include "gilnav/pipeline/dataset_input.hpp"
 #include "gilnav/sim/gnss_obs_sim.hpp"
 #include "gilnav/sim/gnss_visibility.hpp"
 #include "gilnav/sim/scene.hpp"
@@ -719,6 +731,472 @@ TEST(GnssObsSim, BadOptionsNamed) {
   o = sim_options();
   o.interval_s = 0;
   EXPECT_THROW(simulate_gnss_obs(constellation(), o, [](const GpsTime&) { return kSite; }), Error);
+}
+
+
+// ---- physical effects a PPP corrects for: solid tide, Shapiro, wind-up, satellite antenna ----
+
+GnssObsSimOptions noiseless(double duration_s, double interval_s) {
+  GnssObsSimOptions o = sim_options(duration_s);
+  o.interval_s = interval_s;
+  o.code_sigma_m = o.phase_sigma_m = o.doppler_sigma_hz = 0.0;
+  return o;
+}
+
+// Pairs (satellite index in a, in b) of the same satellite at an epoch.
+std::vector<std::pair<size_t, size_t>> common_sats(const SimEpoch& a, const SimEpoch& b) {
+  std::vector<std::pair<size_t, size_t>> v;
+  for (size_t i = 0; i < a.truth.size(); ++i)
+    for (size_t j = 0; j < b.truth.size(); ++j)
+      if (a.truth[i].sat == b.truth[j].sat) v.emplace_back(i, j);
+  return v;
+}
+
+double lambda_of(const SatId& sat, int b) {
+  const auto bands = sim_bands(sat.system);
+  return kSpeedOfLightMps / carrier_frequency_hz_or_throw(sat.system, b == 0 ? bands.first : bands.second);
+}
+
+// Code and phase difference (on - off) of band b [m] of a satellite at an epoch.
+struct ObsDiff {
+  double code_m = 0.0, phase_m = 0.0;
+};
+ObsDiff obs_diff(const SimEpoch& on, size_t i, const SimEpoch& off, size_t j, int b) {
+  const SatId sat = on.truth[i].sat;
+  const std::vector<ObsCode> codes = sim_obs_codes(sat.system);
+  const double lam = lambda_of(sat, b);
+  ObsDiff d;
+  d.code_m = *on.obs.value(sat, codes[static_cast<size_t>(4 * b)]) - *off.obs.value(sat, codes[static_cast<size_t>(4 * b)]);
+  const double l_on = *on.obs.value(sat, codes[static_cast<size_t>(4 * b + 1)]) - on.truth[i].ambiguity_cycles[b];
+  const double l_off = *off.obs.value(sat, codes[static_cast<size_t>(4 * b + 1)]) - off.truth[j].ambiguity_cycles[b];
+  d.phase_m = (l_on - l_off) * lam;
+  return d;
+}
+
+// Observations are written to 1 mm (and 1e-3 cycle): a difference of two holds up to ~1 mm.
+constexpr double kQuant = 1.2e-3;
+
+TEST(GnssObsSim, EffectsDefaultOff) {
+  const GnssObsSimOptions o;
+  EXPECT_FALSE(o.solid_tide || o.shapiro || o.phase_wind_up || o.satellite_antenna_offsets);
+  for (const SimSatTruth& t : static_run()[10].truth) {
+    EXPECT_EQ(t.shapiro_m, 0.0);
+    EXPECT_EQ(t.wind_up_cycles, 0.0);
+    EXPECT_EQ(t.sat_antenna_m[0], 0.0);
+  }
+  EXPECT_EQ(static_run()[10].tide_ecef_m.norm(), 0.0);
+}
+
+// Shapiro: the truth is IERS 2010 eq. 11.17 by hand at the true geometry, 1.2-2.5 cm, and on code and
+// phase alike.
+TEST(GnssObsSim, ShapiroDelayOnCodeAndPhase) {
+  const GnssObsSimOptions off = noiseless(1800.0, 300.0);
+  GnssObsSimOptions on = off;
+  on.shapiro = true;
+  const auto a = simulate_gnss_obs(constellation(), on, [](const GpsTime&) { return kSite; });
+  const auto b = simulate_gnss_obs(constellation(), off, [](const GpsTime&) { return kSite; });
+  ASSERT_EQ(a.size(), b.size());
+  int n = 0;
+  for (size_t k = 0; k < a.size(); ++k)
+    for (const auto& [i, j] : common_sats(a[k], b[k])) {
+      const SimSatTruth& t = a[k].truth[i];
+      const double tau = t.range_m / kSpeedOfLightMps;
+      const Eigen::Vector3d ps = rotate_to_reception_frame(t.p_sat_ecef, tau);
+      const double rs = ps.norm(), rr = kSite.norm(), rho = (ps - kSite).norm();
+      const double hand = 2.0 * 3.986004418e14 / (kSpeedOfLightMps * kSpeedOfLightMps) * std::log((rs + rr + rho) / (rs + rr - rho));
+      EXPECT_NEAR(t.shapiro_m, hand, 1e-5) << t.sat.str();
+      EXPECT_GT(t.shapiro_m, 0.012);  // 1.3 cm (GPS at the zenith) .. 2.3 cm (IGSO at the horizon)
+      EXPECT_LT(t.shapiro_m, 0.025);
+      for (int band = 0; band < 2; ++band) {
+        const ObsDiff d = obs_diff(a[k], i, b[k], j, band);
+        EXPECT_NEAR(d.code_m, t.shapiro_m, kQuant);
+        EXPECT_NEAR(d.phase_m, t.shapiro_m, kQuant);
+      }
+      ++n;
+    }
+  EXPECT_GT(n, 100);
+}
+
+// Solid tide: the displacement is solid_earth_tide_ecef at the conventional position (decimetre level),
+// and code and phase see the displaced antenna: the change is -los . dr (by hand) on both (plus the
+// troposphere's change with the height).
+TEST(GnssObsSim, SolidTideDisplacesTheAntenna) {
+  const GnssObsSimOptions off = noiseless(6 * 3600.0, 900.0);
+  GnssObsSimOptions on = off;
+  on.solid_tide = true;
+  ConstellationOptions co = constellation().options();
+  co.duration_s = 6 * 3600.0;
+  const SimConstellation c(co);
+  const auto a = simulate_gnss_obs(c, on, [](const GpsTime&) { return kSite; });
+  const auto b = simulate_gnss_obs(c, off, [](const GpsTime&) { return kSite; });
+  double up_min = 1e9, up_max = -1e9;
+  const Geodetic g = geodetic_from_ecef(kSite);
+  const Eigen::Vector3d up = R_enu_ecef(g.lat, g.lon).row(2).transpose();
+  int n = 0;
+  for (size_t k = 0; k < a.size(); ++k) {
+    const SunMoonEcef sm = sun_moon_ecef(a[k].t_rx);
+    const Eigen::Vector3d dr = solid_earth_tide_ecef(kSite, sm.p_sun_ecef, sm.p_moon_ecef, a[k].t_rx);
+    EXPECT_LT((a[k].tide_ecef_m - dr).norm(), 1e-9);
+    EXPECT_EQ(a[k].p_rcv_ecef, kSite);  // the conventional position stays the trajectory's
+    EXPECT_LT(dr.norm(), 0.45);
+    up_min = std::min(up_min, dr.dot(up));
+    up_max = std::max(up_max, dr.dot(up));
+    for (const auto& [i, j] : common_sats(a[k], b[k])) {
+      const SimSatTruth& t = a[k].truth[i];
+      const Eigen::Vector3d los = (rotate_to_reception_frame(t.p_sat_ecef, t.range_m / kSpeedOfLightMps) - kSite).normalized();
+      const double hand = -los.dot(dr);
+      EXPECT_NEAR(t.range_m - b[k].truth[j].range_m, hand, 1e-5);
+      // (the troposphere follows the antenna height: < 1 mm)
+      const double dtropo = t.tropo_m - b[k].truth[j].tropo_m;
+      EXPECT_LT(std::fabs(dtropo), 1e-3);
+      for (int band = 0; band < 2; ++band) {
+        const ObsDiff d = obs_diff(a[k], i, b[k], j, band);
+        EXPECT_NEAR(d.code_m, hand + dtropo, kQuant);
+        EXPECT_NEAR(d.phase_m, hand + dtropo, kQuant);
+      }
+      ++n;
+    }
+  }
+  std::printf("solid tide up component over 6 h: %.3f .. %.3f m\n", up_min, up_max);
+  EXPECT_GT(up_max - up_min, 0.05);  // semi-diurnal: decimetres
+  EXPECT_GT(n, 100);
+}
+
+// Wind-up: the truth is the project's model at the true geometry (nominal yaw at t_tx, static antenna
+// x north / y west) up to whole cycles, continuous over the arc, on the phase of both bands (in cycles)
+// and not on the code; rotating the antenna by +90 deg about up lowers it by 1/4 cycle (wind_up.hpp).
+TEST(GnssObsSim, PhaseWindUpOnPhaseOnly) {
+  const GnssObsSimOptions off = noiseless(3600.0, 30.0);
+  GnssObsSimOptions on = off;
+  on.phase_wind_up = true;
+  const auto a = simulate_gnss_obs(constellation(), on, [](const GpsTime&) { return kSite; });
+  const auto b = simulate_gnss_obs(constellation(), off, [](const GpsTime&) { return kSite; });
+  const Geodetic g = geodetic_from_ecef(kSite);
+  const AntennaAxes nw = receiver_axes_north_west(g.lat, g.lon);
+  // Antenna turned by +90 deg (counter-clockwise from above): x = west, y = south.
+  AntennaAxes turned;
+  turned.ex = nw.ey;
+  turned.ey = -nw.ex;
+  const auto c = simulate_gnss_obs(constellation(), on, [](const GpsTime&) { return kSite; }, {},
+                                   [&](const GpsTime&) { return turned; });
+  std::map<SatId, double> prev;
+  double span = 0.0;
+  int n = 0;
+  for (size_t k = 0; k < a.size(); ++k) {
+    const SunMoonEcef sm = sun_moon_ecef(a[k].t_rx);
+    for (const auto& [i, j] : common_sats(a[k], b[k])) {
+      const SimSatTruth& t = a[k].truth[i];
+      const double tau = t.range_m / kSpeedOfLightMps;
+      const SatelliteAxes ax = nominal_yaw_attitude(t.p_sat_ecef, t.v_sat_ecef, sm.p_sun_ecef);
+      SatelliteAxes rx;  // into the reception frame
+      rx.ex = rotate_to_reception_frame(ax.ex, tau);
+      rx.ey = rotate_to_reception_frame(ax.ey, tau);
+      rx.ez = rotate_to_reception_frame(ax.ez, tau);
+      const double frac = wind_up_fraction_cycles(rotate_to_reception_frame(t.p_sat_ecef, tau), kSite, rx, nw);
+      const double dn = t.wind_up_cycles - frac;
+      EXPECT_NEAR(dn, std::round(dn), 1e-9) << t.sat.str();
+      // Without the reception-frame rotation (as the PPP model has it): < 1e-4 cycle apart.
+      const double frac_tx = wind_up_fraction_cycles(t.p_sat_ecef, kSite, ax, nw);
+      EXPECT_NEAR(frac_tx - frac, std::round(frac_tx - frac), 1e-4);
+      const bool nominal = satellite_attitude_status(t.p_sat_ecef, t.v_sat_ecef, sm.p_sun_ecef).attitude_nominal();
+      if (prev.count(t.sat) && nominal) {
+        EXPECT_LT(std::fabs(t.wind_up_cycles - prev[t.sat]), 0.1) << t.sat.str();
+        span = std::max(span, std::fabs(t.wind_up_cycles - prev[t.sat]));
+      }
+      prev[t.sat] = t.wind_up_cycles;
+      for (int band = 0; band < 2; ++band) {
+        const ObsDiff d = obs_diff(a[k], i, b[k], j, band);
+        EXPECT_NEAR(d.code_m, 0.0, 1e-9);
+        EXPECT_NEAR(d.phase_m / lambda_of(t.sat, band), t.wind_up_cycles, 2e-3);
+      }
+      ASSERT_EQ(c[k].truth[i].sat, t.sat);
+      double dt = c[k].truth[i].wind_up_cycles - t.wind_up_cycles;
+      dt -= std::round(dt + 0.25);  // whole cycles (arc start) aside
+      EXPECT_NEAR(dt, -0.25, 1e-6) << t.sat.str();
+      ++n;
+    }
+  }
+  EXPECT_GT(n, 1000);
+  EXPECT_GT(span, 0.0);
+}
+
+// Satellite antenna: the range change of band f is (by hand) PCO_f(ECEF) . los + PCV_f(nadir), with the
+// PCO of satellite_antennas() in the nominal yaw axes; on code and phase alike. The ANTEX written for
+// the constellation reads back identically (the dataset's gnss/satellites.atx).
+TEST(GnssObsSim, SatelliteAntennaOffsetsAndAntex) {
+  namespace fs = std::filesystem;
+  const GnssObsSimOptions off = noiseless(1800.0, 300.0);
+  GnssObsSimOptions on = off;
+  on.satellite_antenna_offsets = true;
+  const auto a = simulate_gnss_obs(constellation(), on, [](const GpsTime&) { return kSite; });
+  const auto b = simulate_gnss_obs(constellation(), off, [](const GpsTime&) { return kSite; });
+  const AntennaSet ants = constellation().satellite_antennas();
+  ASSERT_EQ(ants.antennas.size(), constellation().satellites().size());
+  int n = 0;
+  for (size_t k = 0; k < a.size(); ++k) {
+    const SunMoonEcef sm = sun_moon_ecef(a[k].t_rx);
+    for (const auto& [i, j] : common_sats(a[k], b[k])) {
+      const SimSatTruth& t = a[k].truth[i];
+      const AntennaCalibration* cal = ants.find_satellite(t.sat, a[k].t_rx);
+      ASSERT_NE(cal, nullptr);
+      const SatelliteAxes ax = nominal_yaw_attitude(t.p_sat_ecef, t.v_sat_ecef, sm.p_sun_ecef);
+      const auto bands = sim_bands(t.sat.system);
+      const Eigen::Vector3d ps = rotate_to_reception_frame(t.p_sat_ecef, t.range_m / kSpeedOfLightMps);
+      const Eigen::Vector3d los = (ps - kSite).normalized();
+      const double nadir = std::acos((kSite - ps).normalized().dot(-ps.normalized())) * kRadToDeg;
+      EXPECT_LT(nadir, 14.5);
+      for (int band = 0; band < 2; ++band) {
+        const std::string fc = std::string(1, system_letter(t.sat.system)) + "0" +
+                               std::to_string(band == 0 ? bands.first : bands.second);
+        const AntennaFrequency* f = cal->frequency(fc);
+        ASSERT_NE(f, nullptr) << fc;
+        const Eigen::Vector3d pco = f->pco_m.x() * ax.ex + f->pco_m.y() * ax.ey + f->pco_m.z() * ax.ez;
+        EXPECT_LT((t.sat_pco_ecef_m[band] - pco).norm(), 1e-9);
+        // PCV by hand: linear in the 1-degree grid.
+        const double x = nadir, fl = std::floor(x);
+        const size_t m = static_cast<size_t>(fl);
+        const double pcv = f->noazi_m[m] + (x - fl) * (f->noazi_m[m + 1] - f->noazi_m[m]);
+        const double hand = pco.dot(los) + pcv;  // |p + pco - p_rcv| = rho + pco . los to 1e-7 m
+        EXPECT_NEAR(t.sat_antenna_m[band], hand, 2e-5) << t.sat.str() << " " << fc;
+        EXPECT_GT(-t.sat_antenna_m[band], 0.5);  // z toward the Earth: the phase centre is nearer
+        const ObsDiff d = obs_diff(a[k], i, b[k], j, band);
+        EXPECT_NEAR(d.code_m, t.sat_antenna_m[band], kQuant);
+        EXPECT_NEAR(d.phase_m, t.sat_antenna_m[band], kQuant);
+      }
+      ++n;
+    }
+  }
+  EXPECT_GT(n, 100);
+  // ANTEX round trip.
+  const fs::path dir = test::temp_dir("gnss_obs_sim_atx");
+  const std::string path = (dir / "satellites.atx").string();
+  write_antex(path, ants, {"test"});
+  const AntennaSet back = read_antex(path);
+  EXPECT_TRUE(back.warnings.empty());
+  ASSERT_EQ(back.antennas.size(), ants.antennas.size());
+  for (size_t k = 0; k < ants.antennas.size(); ++k) {
+    const AntennaCalibration& x = ants.antennas[k];
+    const AntennaCalibration& y = back.antennas[k];
+    ASSERT_TRUE(y.sat.has_value());
+    EXPECT_EQ(*y.sat, *x.sat);
+    EXPECT_EQ(y.type, x.type);
+    EXPECT_EQ(y.svn, x.svn);
+    EXPECT_EQ(y.num_zenith(), x.num_zenith());
+    ASSERT_TRUE(y.valid_from.has_value());
+    EXPECT_EQ(*y.valid_from, *x.valid_from);
+    ASSERT_EQ(y.frequencies.size(), x.frequencies.size());
+    for (size_t f = 0; f < x.frequencies.size(); ++f) {
+      EXPECT_EQ(y.frequencies[f].code, x.frequencies[f].code);
+      EXPECT_LT((y.frequencies[f].pco_m - x.frequencies[f].pco_m).norm(), 1e-9);
+      ASSERT_EQ(y.frequencies[f].noazi_m.size(), x.frequencies[f].noazi_m.size());
+      for (size_t z = 0; z < x.frequencies[f].noazi_m.size(); ++z)
+        EXPECT_NEAR(y.frequencies[f].noazi_m[z], x.frequencies[f].noazi_m[z], 1e-9);
+    }
+  }
+  fs::remove_all(dir);
+}
+
+// All effects on: the project's PPP model (gnss/ppp_model, all corrections on, the written ANTEX) at
+// the conventional position explains the ionosphere-free code minus clocks and troposphere to < 1 mm,
+// and the ionosphere-free phase up to its constant (ambiguity) with its wind-up.
+TEST(GnssObsSim, AllEffectsMatchTheProjectsPppModel) {
+  GnssObsSimOptions o = noiseless(3600.0, 120.0);
+  o.solid_tide = o.shapiro = o.phase_wind_up = o.satellite_antenna_offsets = true;
+  const auto run = simulate_gnss_obs(constellation(), o, [](const GpsTime&) { return kSite; });
+  const AntennaSet ants = constellation().satellite_antennas();
+  PppModelOptions mo;  // all on
+  const PppModel model(mo, &ants, "", Eigen::Vector3d::Zero());
+  std::map<SatId, double> prev_wu;
+  std::map<SatId, std::vector<double>> phase_res;
+  double worst = 0.0, worst_no_effects = 0.0;
+  int n = 0;
+  for (const SimEpoch& e : run) {
+    const PppEpochGeometry geo = model.begin_epoch(e.obs.time, kSite);
+    for (size_t i = 0; i < e.truth.size(); ++i) {
+      const SimSatTruth& t = e.truth[i];
+      const auto bands = sim_bands(t.sat.system);
+      const double f1 = carrier_frequency_hz_or_throw(t.sat.system, bands.first);
+      const double f2 = carrier_frequency_hz_or_throw(t.sat.system, bands.second);
+      SatelliteState st;
+      st.p_ecef = t.p_sat_ecef;
+      st.v_ecef = t.v_sat_ecef;
+      st.dt_s = t.sat_clock_s;
+      PppSatelliteInput in;
+      in.sat = t.sat;
+      in.state = &st;
+      in.f1_hz = f1;
+      in.f2_hz = f2;
+      in.antex_freq1 = std::string(1, system_letter(t.sat.system)) + "0" + std::to_string(bands.first);
+      in.antex_freq2 = std::string(1, system_letter(t.sat.system)) + "0" + std::to_string(bands.second);
+      in.have_prev_wind_up = prev_wu.count(t.sat) > 0;
+      in.prev_wind_up_cycles = in.have_prev_wind_up ? prev_wu[t.sat] : 0.0;
+      PppModelOutput out;
+      ASSERT_TRUE(model.evaluate(geo, in, kSite, ZenithDelays{}, &out));
+      ASSERT_TRUE(out.satellite_antenna_applied);
+      prev_wu[t.sat] = out.wind_up_cycles;
+      const std::vector<ObsCode> codes = sim_obs_codes(t.sat.system);
+      const double c1 = *e.obs.value(t.sat, codes[0]), c2 = *e.obs.value(t.sat, codes[4]);
+      const double l1 = *e.obs.value(t.sat, codes[1]) * kSpeedOfLightMps / f1;
+      const double l2 = *e.obs.value(t.sat, codes[5]) * kSpeedOfLightMps / f2;
+      const double other = kSpeedOfLightMps * (e.rx_clock_s - t.sat_clock_s) + t.tropo_m;
+      const double res = iono_free_m(c1, c2, f1, f2) - other - out.range_m;
+      worst = std::max(worst, std::fabs(res));
+      const double plain = geometric_range_m(t.p_sat_ecef, kSite);
+      worst_no_effects = std::max(worst_no_effects, std::fabs(iono_free_m(c1, c2, f1, f2) - other - plain));
+      phase_res[t.sat].push_back(iono_free_m(l1, l2, f1, f2) - other - out.range_m - out.wind_up_m);
+      ++n;
+    }
+  }
+  double worst_phase = 0.0;
+  for (auto& [sat, v] : phase_res) {
+    double mean = 0.0;
+    for (double x : v) mean += x / static_cast<double>(v.size());
+    for (double x : v) worst_phase = std::max(worst_phase, std::fabs(x - mean));
+  }
+  std::printf("all effects vs the PPP model: code IF %.4f m, phase IF %.4f m (without the models: %.3f m), n = %d\n",
+              worst, worst_phase, worst_no_effects, n);
+  EXPECT_LT(worst, 4e-3);        // 3 x 1 mm quantisation of the IF combination at most
+  EXPECT_LT(worst_phase, 4e-3);  // ambiguities and wind-up integers are constant per arc
+  EXPECT_GT(worst_no_effects, 0.5);
+}
+
+
+// Acceptance: the shipped open_sky scenario (all effects on) for 2 h; its static base station processed by
+// `gilnav replay --mode ppp_static` with every PPP model on (the dataset's ANTEX) is < 2 cm 3D after the
+// first hour, and without the solid tide model it is clearly worse. RTKLIB static PPP (tides, satellite
+// PCO, wind-up on; the dataset's ANTEX) on the same file converges too.
+TEST(GnssObsSim, DatasetPppWithAllEffectsAndAllModels) {
+  namespace fs = std::filesystem;
+  const std::string cli = GILNAV_CLI;
+  const fs::path dir = test::temp_dir("gnss_obs_sim_effects");
+  const std::string ds = (dir / "ds").string();
+  const auto sim = test::run("'" + cli + "' sim --scenario open_sky --set scenario.duration_s=7200 --set lidar.enabled=false"
+                             " --set gnss.interval_s=30 --set imu.rate_hz=10 --out '" + ds + "'");
+  ASSERT_EQ(sim.status, 0) << sim.out;
+  ASSERT_TRUE(fs::is_regular_file(fs::path(ds) / "gnss/satellites.atx"));
+  const DatasetInput d = read_dataset_manifest(ds);
+  for (const char* e : {"solid_tide", "shapiro", "phase_wind_up", "satellite_antenna_offsets"}) {
+    ASSERT_TRUE(d.simulated_effects.count(e)) << e;
+    EXPECT_TRUE(d.simulated_effects.at(e)) << e;
+  }
+  EXPECT_EQ(fs::path(d.antex).filename(), "satellites.atx");
+  std::ifstream mf(fs::path(ds) / "manifest.yaml");
+  std::string text((std::istreambuf_iterator<char>(mf)), std::istreambuf_iterator<char>());
+  const size_t at = text.find("p_ecef_m:", text.find("  base:"));
+  ASSERT_NE(at, std::string::npos);
+  double x = 0, y = 0, z = 0;
+  ASSERT_EQ(std::sscanf(text.c_str() + at, "p_ecef_m: [%lf, %lf, %lf]", &x, &y, &z), 3);
+  const Eigen::Vector3d base(x, y, z);
+  const std::string truth = strprintf("%.5f,%.5f,%.5f", x, y, z);
+  auto ppp = [&](const std::string& name, const std::string& extra) {
+    const std::string out = (dir / name).string();
+    const auto r = test::run("'" + cli + "' replay --dataset '" + ds + "' --mode ppp_static --set input.obs='" + ds +
+                             "/gnss/base.obs' --set 'extrinsics.p_b_antenna_m=[0,0,0]' " + extra + " --out '" + out + "'");
+    EXPECT_EQ(r.status, 0) << r.out;
+    const auto e = test::run("'" + cli + "' eval --json --skip 3600 --truth-xyz " + truth + " --est '" + out + "/trajectory.csv'");
+    EXPECT_EQ(e.status, 0) << e.out;
+    const auto j = nlohmann::json::parse(e.out.substr(e.out.find('{')));
+    return std::make_pair(j["rms_3d"].get<double>(), j["max_3d"].get<double>());
+  };
+  const auto all = ppp("all", "");
+  const auto no_tide = ppp("no_tide", "--set ppp.solid_tide=false");
+  const auto no_pco = ppp("no_pco", "--set ppp.satellite_antenna=false");
+  const auto no_wu = ppp("no_wu", "--set ppp.wind_up=false");
+  std::printf("PPP static base, 2nd hour 3D RMS / max [m]: all models %.4f / %.4f, no tide %.4f / %.4f, no satellite "
+              "antenna %.4f / %.4f, no wind-up %.4f / %.4f\n", all.first, all.second, no_tide.first, no_tide.second,
+              no_pco.first, no_pco.second, no_wu.first, no_wu.second);
+  EXPECT_LT(all.second, 0.02);
+  EXPECT_GT(no_tide.first, 3.0 * all.first);
+  EXPECT_GT(no_tide.first, 0.02);
+  EXPECT_GT(no_pco.first, 3.0 * all.first);
+  EXPECT_GT(no_wu.first, 1.5 * all.first);
+  if (test::run("command -v rnx2rtkp").status == 0) {
+    const std::string conf = test::write_file(dir / "ppp.conf",
+                                              "pos1-posmode       =ppp-static\n"
+                                              "pos1-frequency     =l1+l2\n"
+                                              "pos1-navsys        =1\n"
+                                              "pos1-elmask        =10\n"
+                                              "pos1-ionoopt       =dual-freq\n"
+                                              "pos1-tropopt       =est-ztd\n"
+                                              "pos1-sateph        =precise\n"
+                                              "pos1-tidecorr      =on\n"
+                                              "pos1-posopt1       =on\n"
+                                              "pos1-posopt3       =on\n"
+                                              "pos2-armode        =off\n"
+                                              "out-solformat      =xyz\n"
+                                              "file-satantfile    =" + ds + "/gnss/satellites.atx\n");
+    const std::string out = (dir / "rtk.pos").string();
+    const auto r = test::run("rnx2rtkp -k '" + conf + "' -o '" + out + "' '" + ds + "/gnss/base.obs' '" + ds +
+                             "/gnss/nav.rnx' '" + ds + "/gnss/orbit.sp3' '" + ds + "/gnss/clock.clk' 2>/dev/null");
+    ASSERT_EQ(r.status, 0) << r.out;
+    const auto sol = read_xyz_pos(out);
+    ASSERT_GT(sol.size(), 200u);
+    const double e60 = (sol[120].second - base).norm(), e_end = (sol.back().second - base).norm();
+    std::printf("RTKLIB PPP (GPS, all effects, satellites.atx): %.3f m at 1 h, %.3f m at the end\n", e60, e_end);
+    EXPECT_LT(e60, 0.15);
+    EXPECT_LT(e_end, 0.15);
+  }
+  fs::remove_all(dir);
+}
+
+
+// Broadcast errors: the nav records deviate from the true orbit and clock by the configured sigmas
+// (radial / along / cross-track RMS within 25 %, clock likewise), the precise products stay exact, and
+// the default constellation has none.
+TEST(GnssObsSim, BroadcastOrbitAndClockErrors) {
+  ConstellationOptions co = constellation().options();
+  co.duration_s = 6 * 3600.0;
+  co.broadcast_radial_sigma_m = 0.3;
+  co.broadcast_along_sigma_m = 1.0;
+  co.broadcast_cross_sigma_m = 0.6;
+  co.broadcast_clock_sigma_s = 1.5e-9;
+  const SimConstellation c(co);
+  ConstellationOptions exact = co;
+  exact.broadcast_radial_sigma_m = exact.broadcast_along_sigma_m = exact.broadcast_cross_sigma_m = 0.0;
+  exact.broadcast_clock_sigma_s = 0.0;
+  const SimConstellation e(exact);
+  EphemerisStore store, store_exact;
+  for (const KeplerEphemeris& r : c.ephemerides()) store.add(r);
+  for (const KeplerEphemeris& r : e.ephemerides()) store_exact.add(r);
+  double s2[4] = {0, 0, 0, 0}, worst_exact = 0.0;
+  int n = 0;
+  for (const SatId& sat : c.satellites()) {
+    if (sat.system == GnssSystem::BeiDou && sat.prn <= 5) continue;  // GEO: the ICD frame (checked below)
+    for (double dt = 0; dt < 6 * 3600.0; dt += 1800.0) {
+      const GpsTime t = co.start + dt;
+      const BroadcastState tru = c.true_state(sat, t);
+      EXPECT_LT((tru.p_ecef_m - e.true_state(sat, t).p_ecef_m).norm(), 1e-9);  // the truth is unchanged
+      const auto b = store.state(sat, t);
+      const auto x = store_exact.state(sat, t);
+      ASSERT_TRUE(b && x);
+      worst_exact = std::max(worst_exact, (x->p_ecef_m - tru.p_ecef_m).norm());
+      const Eigen::Vector3d r = tru.p_ecef_m.normalized();
+      const Eigen::Vector3d h = tru.p_ecef_m.cross(tru.v_ecef_m_s + Eigen::Vector3d(0, 0, wgs84::kOmegaE).cross(tru.p_ecef_m)).normalized();
+      const Eigen::Vector3d a = h.cross(r);
+      const Eigen::Vector3d d = b->p_ecef_m - tru.p_ecef_m;
+      s2[0] += d.dot(r) * d.dot(r);
+      s2[1] += d.dot(a) * d.dot(a);
+      s2[2] += d.dot(h) * d.dot(h);
+      const double dclk = (b->dt_sat_s - b->dt_rel_s) - (x->dt_sat_s - x->dt_rel_s);  // the exact broadcast's own (cm) error aside
+      s2[3] += dclk * dclk;
+      ++n;
+    }
+  }
+  const double rr = std::sqrt(s2[0] / n), ra = std::sqrt(s2[1] / n), rc = std::sqrt(s2[2] / n), rk = std::sqrt(s2[3] / n);
+  std::printf("broadcast errors (n = %d): radial %.2f m, along %.2f m, cross %.2f m, clock %.2f ns\n", n, rr, ra, rc, rk * 1e9);
+  EXPECT_LT(worst_exact, 1e-6);
+  EXPECT_NEAR(rr, 0.3, 0.075);
+  EXPECT_NEAR(ra, std::hypot(1.0, 0.6 * std::cos(55 * kDegToRad)), 0.3);  // the node shift adds a cos(i) along
+  EXPECT_NEAR(rc, 0.6, 0.15);
+  EXPECT_NEAR(rk, 1.5e-9, 0.4e-9);
+  // Precise products: the truth itself.
+  const Sp3Data sp3 = c.sp3(900.0);
+  const SatId g1{GnssSystem::GPS, 1};
+  for (const Sp3Sample& smp : sp3.samples.at(g1)) {
+    EXPECT_LT((smp.p_ecef_m - c.true_state(g1, smp.t).p_ecef_m).norm(), 1e-9);
+    EXPECT_EQ(smp.clock_s, c.true_clock_s(g1, smp.t));
+  }
+  EXPECT_FALSE(constellation().options().broadcast_errors());
 }
 
 }  // namespace

@@ -28,9 +28,20 @@ lidar:
   enabled: true
   model: vlp16
 gnss:
+  # physical effects a PPP corrects for, in the observations (gnss/satellites.atx holds the antennas)
+  solid_tide: true
+  shapiro: true
+  phase_wind_up: true
+  satellite_antenna_offsets: true
   systems: [G, E, C]
   interval_s: 1
   elevation_mask_deg: 10
   p_b_antenna_m: [0.0, 0.0, -1.2]
   code_sigma_m: 0.3
   phase_sigma_m: 0.003
+constellation:
+  # broadcast orbit/clock errors of the GPS/Galileo size (per nav record; SP3 and CLK stay exact)
+  broadcast_radial_sigma_m: 0.3
+  broadcast_along_sigma_m: 1.0
+  broadcast_cross_sigma_m: 0.6
+  broadcast_clock_sigma_s: 1.5e-9

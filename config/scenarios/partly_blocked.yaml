@@ -40,6 +40,11 @@ lidar:
   range_noise_m: 0.02
   p_b_l_m: [0.0, 0.0, -1.5]     # LiDAR 1.5 m above the IMU
 gnss:
+  # physical effects a PPP corrects for, in the observations (gnss/satellites.atx holds the antennas)
+  solid_tide: true
+  shapiro: true
+  phase_wind_up: true
+  satellite_antenna_offsets: true
   systems: [G, E, C]
   interval_s: 1
   elevation_mask_deg: 10
@@ -59,3 +64,9 @@ gnss:
   nlos_cn0_loss_db: 18       # facade reflection (~10 dB) + the antenna's LHCP rejection (~8 dB)
   diffuse_code_sigma_m: 0.2
   diffuse_phase_sigma_m: 0.002
+constellation:
+  # broadcast orbit/clock errors of the GPS/Galileo size (per nav record; SP3 and CLK stay exact)
+  broadcast_radial_sigma_m: 0.3
+  broadcast_along_sigma_m: 1.0
+  broadcast_cross_sigma_m: 0.6
+  broadcast_clock_sigma_s: 1.5e-9

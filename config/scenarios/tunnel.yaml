@@ -30,6 +30,11 @@ lidar:
   model: vlp16
   p_b_l_m: [0.0, 0.0, -1.5]
 gnss:
+  # physical effects a PPP corrects for, in the observations (gnss/satellites.atx holds the antennas)
+  solid_tide: true
+  shapiro: true
+  phase_wind_up: true
+  satellite_antenna_offsets: true
   systems: [G, E, C]
   interval_s: 1
   elevation_mask_deg: 10
@@ -45,3 +50,9 @@ gnss:
   phase_track_min_cn0_dbhz: 28
   phase_lock_time_s: 2
   slip_on_path_switch: true
+constellation:
+  # broadcast orbit/clock errors of the GPS/Galileo size (per nav record; SP3 and CLK stay exact)
+  broadcast_radial_sigma_m: 0.3
+  broadcast_along_sigma_m: 1.0
+  broadcast_cross_sigma_m: 0.6
+  broadcast_clock_sigma_s: 1.5e-9

@@ -61,6 +61,7 @@ DatasetInput read_dataset_manifest(const std::string& dir) {
     d.nav = file_entry(files, "nav", dir, manifest, true);
     d.sp3 = file_entry(files, "sp3", dir, manifest, false);
     d.clk = file_entry(files, "clk", dir, manifest, false);
+    d.antex = file_entry(files, "antex", dir, manifest, false);
     d.lidar_index = file_entry(files, "lidar_index", dir, manifest, false);
     const YAML::Node ex = root["extrinsics"];
     if (!ex) throw ParseError(manifest, 0, "extrinsics: missing");
@@ -88,6 +89,7 @@ void apply_dataset(Config& cfg, const DatasetInput& d) {
   cfg.set("input.nav", std::vector<std::string>{d.nav}, where);
   cfg.set("input.sp3", d.sp3.empty() ? std::vector<std::string>{} : std::vector<std::string>{d.sp3}, where);
   cfg.set("input.clk", d.clk.empty() ? std::vector<std::string>{} : std::vector<std::string>{d.clk}, where);
+  if (!d.antex.empty()) cfg.set("input.satellite_antex", d.antex, where);
   cfg.set("spp.systems", d.systems, where);
   cfg.set("ppp.systems", d.systems, where);
   const auto effect = [&](const char* name) {

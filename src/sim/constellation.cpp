@@ -7,6 +7,7 @@
 
 #include "gilnav/core/error.hpp"
 #include "gilnav/core/frames.hpp"
+#include "gilnav/core/strings.hpp"
 
 namespace gilnav {
 namespace {
@@ -135,6 +136,31 @@ SimConstellation::SimConstellation(const ConstellationOptions& opt) : opt_(opt) 
     }
     rec_range_.emplace_back(first, records_.size());
   }
+
+  // Broadcast records: the true ones, or with per-record errors (own random stream: the clocks above
+  // are the same with or without them).
+  broadcast_ = records_;
+  if (opt.broadcast_errors()) {
+    if (opt.broadcast_radial_sigma_m < 0 || opt.broadcast_along_sigma_m < 0 || opt.broadcast_cross_sigma_m < 0 ||
+        opt.broadcast_clock_sigma_s < 0)
+      throw Error("SimConstellation: broadcast error sigmas must be >= 0");
+    std::mt19937_64 brng(opt.seed ^ 0xb5ad4eceda1ce2a9ULL);
+    std::normal_distribution<double> bg(0.0, 1.0);
+    for (KeplerEphemeris& r : broadcast_) {
+      const double gm = kepler_gm(r.sat.system);
+      const double a = r.sqrt_a_sqrtm * r.sqrt_a_sqrtm;
+      const double dr = opt.broadcast_radial_sigma_m * bg(brng), ds = opt.broadcast_along_sigma_m * bg(brng);
+      const double dc1 = opt.broadcast_cross_sigma_m * bg(brng), dc2 = opt.broadcast_cross_sigma_m * bg(brng);
+      const double dt = opt.broadcast_clock_sigma_s * bg(brng);
+      const double a2 = a + dr;
+      r.sqrt_a_sqrtm = std::sqrt(a2);
+      r.delta_n_rad_s += std::sqrt(gm / (a * a * a)) - std::sqrt(gm / (a2 * a2 * a2));
+      r.m0_rad = wrap_pi(r.m0_rad + ds / a);
+      r.i0_rad += dc1 / a;
+      r.omega0_rad = wrap_pi(r.omega0_rad + dc2 / (a * std::max(std::sin(r.i0_rad), 0.1)));
+      r.af0_s += dt;
+    }
+  }
 }
 
 KeplerEphemeris SimConstellation::make_record(const SimOrbit& o, const GpsTime& toe) const {
@@ -250,7 +276,7 @@ RinexNavData SimConstellation::nav_data() const {
   d.header.file_system = 'M';
   d.header.gps_klobuchar = klobuchar();
   d.header.leap_seconds = gps_minus_utc(opt_.start);
-  d.kepler = records_;
+  d.kepler = broadcast_;
   return d;
 }
 
@@ -298,6 +324,65 @@ RinexClockData SimConstellation::clock_data(double interval_s) const {
     }
   }
   return d;
+}
+
+AntennaSet SimConstellation::satellite_antennas() const {
+  AntennaSet set;
+  set.pcv_type = 'A';
+  for (const SimOrbit& o : orbits_) {
+    const GnssSystem sys = o.sat.system;
+    AntennaCalibration a;
+    a.sat = o.sat;
+    a.serial = o.sat.str();
+    a.svn = strprintf("%c%03d", system_letter(sys), 100 + o.sat.prn);
+    a.dazi_deg = 0.0;
+    a.zen1_deg = 0.0;
+    a.zen2_deg = 17.0;
+    a.dzen_deg = 1.0;
+    a.valid_from = gpst_from_calendar(CalendarTime{2000, 1, 1, 0, 0, 0.0});
+    struct F {
+      const char* code;
+      double x, y, z;
+    };
+    F fr[3] = {};
+    size_t nf = 2;
+    const bool beidou_meo = sys == GnssSystem::BeiDou && !o.geo && o.a_m < 3.0e7;
+    if (sys == GnssSystem::GPS) {
+      a.type = "BLOCK IIF";
+      fr[0] = {"G01", 0.394, 0.0, 1.25};
+      fr[1] = {"G02", 0.394, 0.0, 1.25};
+      fr[2] = {"G05", 0.394, 0.0, 1.15};
+      nf = 3;
+    } else if (sys == GnssSystem::Galileo) {
+      a.type = "GALILEO-2";
+      fr[0] = {"E01", 0.125, -0.01, 0.80};
+      fr[1] = {"E05", 0.125, -0.01, 0.70};
+    } else if (sys == GnssSystem::BeiDou) {
+      a.type = beidou_meo ? "BEIDOU-3M" : (o.geo ? "BEIDOU-2G" : "BEIDOU-3I");
+      const double x = beidou_meo ? -0.20 : 0.60;
+      fr[0] = {"C02", x, 0.0, 1.10};
+      fr[1] = {"C06", x, 0.0, beidou_meo ? 1.05 : 1.10};
+    } else {
+      continue;
+    }
+    const int id = static_cast<int>(sys) * 100 + o.sat.prn;
+    const double dz = 0.05 * (2.0 * golden_frac(id, 3.0) - 1.0);
+    for (size_t k = 0; k < nf; ++k) {
+      AntennaFrequency f;
+      f.code = fr[k].code;
+      // Whole 0.01 mm, as ANTEX holds them (a written file reads back identically).
+      auto q = [](double m) { return std::round(m * 1e5) / 1e5; };
+      f.pco_m = Eigen::Vector3d(q(fr[k].x), q(fr[k].y), q(fr[k].z + dz));
+      const double amp = (k == 0 ? 3.0e-3 : 2.0e-3);
+      for (int n = 0; n <= 17; ++n) {
+        const double u = n / 17.0;
+        f.noazi_m.push_back(q(amp * (2.0 * u * u - 1.0)));
+      }
+      a.frequencies.push_back(std::move(f));
+    }
+    set.antennas.push_back(std::move(a));
+  }
+  return set;
 }
 
 }  // namespace gilnav

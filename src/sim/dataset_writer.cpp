@@ -8,6 +8,7 @@
 #include "gilnav/core/error.hpp"
 #include "gilnav/core/frames.hpp"
 #include "gilnav/core/strings.hpp"
+#include "gilnav/io/antex_writer.hpp"
 #include "gilnav/io/imu_file.hpp"
 #include "gilnav/io/point_cloud.hpp"
 #include "gilnav/io/product_writers.hpp"
@@ -94,6 +95,11 @@ DatasetResult write_sim_dataset(const Scenario& sc, const std::string& scenario_
   write_rinex_nav((root / "gnss/nav.rnx").string(), cons.nav_data(), date);
   write_sp3((root / "gnss/orbit.sp3").string(), cons.sp3(sc.sp3_interval_s));
   write_rinex_clock((root / "gnss/clock.clk").string(), cons.clock_data(sc.clk_interval_s), date);
+  // The observations see the satellite antenna phase centres: the orbits are the centre of mass, the
+  // offsets go into an ANTEX (as real SP3 + igs20.atx).
+  if (sc.gnss.satellite_antenna_offsets)
+    write_antex((root / "gnss/satellites.atx").string(), cons.satellite_antennas(),
+                {"Simulated satellite antennas (gilnav sim): PCO/PCV the observations contain"});
   res.seconds["products"] = sw.lap();
 
   // Rover: the antenna follows the IMU with the lever arm; visibility from the scene.
@@ -101,9 +107,11 @@ DatasetResult write_sim_dataset(const Scenario& sc, const std::string& scenario_
     const Truth tr = traj.sample(t - t0);
     return Eigen::Vector3d(tr.p_ecef + tr.R_e_b * sc.p_b_antenna_m);
   };
+  // Antenna dipoles (wind-up): boresight up, x forward, y left of the vehicle body.
+  const AntennaAttitudeFn antenna_axes = [&](const GpsTime& t) { return antenna_axes_from_body(traj.sample(t - t0).R_e_b); };
   SceneGnssVisibility vis(scene, traj.origin_ecef(), traj.R_ecef_enu0(), sc.visibility);
   const std::vector<SimEpoch> rover =
-      simulate_gnss_obs(cons, sc.gnss, antenna, sc.scene_visibility ? vis.fn() : VisibilityFn{});
+      simulate_gnss_obs(cons, sc.gnss, antenna, sc.scene_visibility ? vis.fn() : VisibilityFn{}, antenna_axes);
   RinexObsHeader h = sim_rinex_obs_header(sc.gnss, antenna(t0), "ROVER");
   h.date = date;
   h.antenna_delta_hen_m = Eigen::Vector3d::Zero();

@@ -7,8 +7,13 @@
 
 #include "gilnav/core/error.hpp"
 #include "gilnav/core/frames.hpp"
+#include "gilnav/gnss/antenna_model.hpp"
 #include "gilnav/gnss/geometry.hpp"
 #include "gilnav/gnss/klobuchar.hpp"
+#include "gilnav/gnss/relativity.hpp"
+#include "gilnav/gnss/satellite_attitude.hpp"
+#include "gilnav/gnss/solid_tide.hpp"
+#include "gilnav/gnss/sun_moon.hpp"
 #include "gilnav/gnss/signals.hpp"
 #include "gilnav/gnss/troposphere.hpp"
 
@@ -64,9 +69,12 @@ struct SatState {
   BandState band[2];
   Markov fading;
   SignalPath last_path = SignalPath::Blocked;  // Blocked = not tracked at the previous epoch
+  bool have_wind_up = false;                   // wind-up continuity within the arc
+  double wind_up_cycles = 0.0;
   void lose() {
     for (BandState& b : band) b = BandState{};
     last_path = SignalPath::Blocked;
+    have_wind_up = false;
   }
 };
 
@@ -75,6 +83,13 @@ void require(bool ok, const char* name, const char* what) {
 }
 
 }  // namespace
+
+AntennaAxes antenna_axes_from_body(const Eigen::Matrix3d& R_e_b) {
+  AntennaAxes a;
+  a.ex = R_e_b.col(0);
+  a.ey = -R_e_b.col(1);
+  return a;
+}
 
 std::vector<GnssSystem> sim_default_systems() {
   return {GnssSystem::GPS, GnssSystem::Galileo, GnssSystem::BeiDou};
@@ -144,9 +159,13 @@ void validate(const GnssObsSimOptions& o) {
 }
 
 std::vector<SimEpoch> simulate_gnss_obs(const SimConstellation& constellation, const GnssObsSimOptions& opt,
-                                        const TrajectoryFn& trajectory, const VisibilityFn& visibility) {
+                                        const TrajectoryFn& trajectory, const VisibilityFn& visibility,
+                                        const AntennaAttitudeFn& attitude) {
   if (!trajectory) throw Error("simulate_gnss_obs: no trajectory");
   validate(opt);
+  // Satellite antennas (PCO/PCV per band) when simulated.
+  const AntennaSet antennas = opt.satellite_antenna_offsets ? constellation.satellite_antennas() : AntennaSet{};
+  const bool need_sun = opt.solid_tide || opt.phase_wind_up || opt.satellite_antenna_offsets;
   const KlobucharCoefficients klob = constellation.klobuchar();
   const double c = kSpeedOfLightMps;
   const double mask = opt.elevation_mask_deg * kDegToRad;
@@ -171,7 +190,22 @@ std::vector<SimEpoch> simulate_gnss_obs(const SimConstellation& constellation, c
     ep.t_rx = tag - ep.rx_clock_s;
     ep.p_rcv_ecef = trajectory(ep.t_rx);
     const Eigen::Vector3d v_rcv = (trajectory(ep.t_rx + 0.05) - trajectory(ep.t_rx - 0.05)) / 0.1;
-    const Geodetic g = geodetic_from_ecef(ep.p_rcv_ecef);
+    if (need_sun) {
+      const SunMoonEcef sm = sun_moon_ecef(ep.t_rx);
+      ep.p_sun_ecef = sm.p_sun_ecef;
+      if (opt.solid_tide) ep.tide_ecef_m = solid_earth_tide_ecef(ep.p_rcv_ecef, sm.p_sun_ecef, sm.p_moon_ecef, ep.t_rx);
+    }
+    const Eigen::Vector3d p_ant = ep.p_rcv_ecef + ep.tide_ecef_m;  // true antenna position
+    AntennaAxes rcv_axes;
+    if (opt.phase_wind_up) {
+      if (attitude) {
+        rcv_axes = attitude(ep.t_rx);
+      } else {
+        const Geodetic ga = geodetic_from_ecef(p_ant);
+        rcv_axes = receiver_axes_north_west(ga.lat, ga.lon);
+      }
+    }
+    const Geodetic g = geodetic_from_ecef(p_ant);
     const ZenithDelays zen = a_priori_zenith_delays(g.lat, g.h, opt.rel_humidity);
     const double mjd = mjd_from_calendar(calendar_from_gpst(tag));
     ep.obs.time = tag;
@@ -187,10 +221,10 @@ std::vector<SimEpoch> simulate_gnss_obs(const SimConstellation& constellation, c
       for (int it = 0; it < 5; ++it) {
         st = constellation.true_state(sat, ep.t_rx - tau);
         p_rot = rotate_to_reception_frame(st.p_ecef_m, tau);
-        rho = (p_rot - ep.p_rcv_ecef).norm();
+        rho = (p_rot - p_ant).norm();
         tau = rho / c;
       }
-      const AzEl ae = azimuth_elevation(ep.p_rcv_ecef, p_rot);
+      const AzEl ae = azimuth_elevation(p_ant, p_rot);
       SatState& ss = states[sat];
       if (ae.el_rad < mask) {
         ss.lose();
@@ -201,7 +235,7 @@ std::vector<SimEpoch> simulate_gnss_obs(const SimConstellation& constellation, c
                               ? opt.cn0_fading_sigma_db * ss.fading.step(tag, opt.cn0_fading_tau_s, gauss(key(kFading)))
                               : 0.0;
       Visibility vis;
-      if (visibility) vis = visibility(sat, ep.p_rcv_ecef, p_rot);
+      if (visibility) vis = visibility(sat, p_ant, p_rot);
       if (vis.path == SignalPath::Blocked) {
         ss.lose();
         ep.blocked.push_back(sat);
@@ -233,6 +267,7 @@ std::vector<SimEpoch> simulate_gnss_obs(const SimConstellation& constellation, c
       tr.sat_clock_s = st.dt_sat_s;
       tr.path = vis.path;
       tr.p_sat_ecef = st.p_ecef_m;
+      tr.v_sat_ecef = st.v_ecef_m_s;
       tr.t_tx = ep.t_rx - tau;
       tr.band2 = code_ok[1];
       if (opt.troposphere) {
@@ -243,13 +278,48 @@ std::vector<SimEpoch> simulate_gnss_obs(const SimConstellation& constellation, c
         tr.iono_l1_m = klobuchar_delay_l1_m(klob.alpha, klob.beta, g.lat, g.lon, ae.az_rad, ae.el_rad, tag);
       if (vis.path == SignalPath::Nlos) tr.nlos_delay_m = vis.extra_delay_m;
       const double sin_el = std::max(std::sin(ae.el_rad), 0.05);
-      const Eigen::Vector3d los = (p_rot - ep.p_rcv_ecef) / rho;
+      // Satellite attitude (nominal yaw steering at t_tx), antenna phase centres, Shapiro, wind-up.
+      SatelliteAxes sat_axes;
+      if (opt.phase_wind_up || opt.satellite_antenna_offsets)
+        sat_axes = nominal_yaw_attitude(st.p_ecef_m, st.v_ecef_m_s, ep.p_sun_ecef);
+      if (opt.shapiro) tr.shapiro_m = shapiro_delay_m(p_rot, p_ant);
+      if (opt.phase_wind_up) {
+        SatelliteAxes rot_axes;  // the satellite's axes in the reception frame
+        rot_axes.ex = rotate_to_reception_frame(sat_axes.ex, tau);
+        rot_axes.ey = rotate_to_reception_frame(sat_axes.ey, tau);
+        rot_axes.ez = rotate_to_reception_frame(sat_axes.ez, tau);
+        const double frac = wind_up_fraction_cycles(p_rot, p_ant, rot_axes, rcv_axes);
+        tr.wind_up_cycles = ss.have_wind_up ? unwrap_wind_up_cycles(frac, ss.wind_up_cycles) : frac;
+        ss.wind_up_cycles = tr.wind_up_cycles;
+        ss.have_wind_up = true;
+      }
+      const Eigen::Vector3d los = (p_rot - p_ant) / rho;
       const double rho_dot = los.dot(rotate_to_reception_frame(st.v_ecef_m_s, tau) - v_rcv);
       const double clk_m = c * (ep.rx_clock_s - st.dt_sat_s);
       const double clk_rate = c * (opt.rx_clock_drift_s_s - st.ddt_sat_s_s);
-      const double common = rho + clk_m + tr.tropo_m + tr.nlos_delay_m;
+      const double common = rho + clk_m + tr.tropo_m + tr.nlos_delay_m + tr.shapiro_m;
 
       const auto [b1, b2] = sim_bands(sat.system, opt.gps_l5);
+      if (opt.satellite_antenna_offsets) {
+        const AntennaCalibration* ant = antennas.find_satellite(sat, ep.t_rx);
+        if (!ant) throw Error("simulate_gnss_obs: no simulated antenna for " + sat.str());
+        Eigen::Matrix3d R_ecef_body;
+        R_ecef_body.col(0) = sat_axes.ex;
+        R_ecef_body.col(1) = sat_axes.ey;
+        R_ecef_body.col(2) = sat_axes.ez;
+        const Eigen::Vector3d to_rcv = (p_ant - p_rot).normalized();  // nadir angle in the reception frame
+        const Eigen::Vector3d to_earth = (-p_rot).normalized();
+        const double nadir_deg = std::acos(std::clamp(to_rcv.dot(to_earth), -1.0, 1.0)) * kRadToDeg;
+        for (int b = 0; b < 2; ++b) {
+          const std::string fc = std::string(1, system_letter(sat.system)) + "0" + std::to_string(b == 0 ? b1 : b2);
+          const auto pco = satellite_pco_ecef_m(*ant, fc, R_ecef_body);
+          const auto pcv = satellite_pcv_m(*ant, fc, nadir_deg);
+          if (!pco || !pcv) throw Error("simulate_gnss_obs: no simulated antenna frequency " + fc + " for " + sat.str());
+          tr.sat_pco_ecef_m[b] = *pco;
+          const Eigen::Vector3d p_pc = rotate_to_reception_frame(st.p_ecef_m + *pco, tau);
+          tr.sat_antenna_m[b] = (p_pc - p_ant).norm() - rho + *pcv;
+        }
+      }
       const std::vector<ObsCode> codes = sim_obs_codes(sat.system, opt.gps_l5);
       SatObs so;
       so.sat = sat;
@@ -299,8 +369,9 @@ std::vector<SimEpoch> simulate_gnss_obs(const SimConstellation& constellation, c
         tr.code_noise_m[b] = code_sigma * gauss(key(kNoise + 3 * pb));
         const double e_l = phase_sigma * gauss(key(kNoise + 3 * pb + 1));
         const double e_d = opt.doppler_sigma_hz * gauss(key(kNoise + 3 * pb + 2));
-        const double values[4] = {common + iono + tr.multipath_code_m[b] + tr.code_noise_m[b],
-                                  (common - iono + tr.multipath_phase_m[b] + e_l) / lambda + bs.n_cycles,
+        const double values[4] = {common + tr.sat_antenna_m[b] + iono + tr.multipath_code_m[b] + tr.code_noise_m[b],
+                                  (common + tr.sat_antenna_m[b] - iono + tr.multipath_phase_m[b] + e_l) / lambda +
+                                      bs.n_cycles + tr.wind_up_cycles,
                                   -(rho_dot + clk_rate) / lambda + e_d, cn0[b]};
         const uint8_t ssi = static_cast<uint8_t>(std::clamp(static_cast<int>(cn0[b] / 6.0), 1, 9));
         for (int i = 0; i < 4; ++i) {

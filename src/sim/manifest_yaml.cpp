@@ -54,6 +54,7 @@ std::string manifest_yaml(const Scenario& sc, const std::string& scenario_yaml, 
   kv(y, "nav", "gnss/nav.rnx");
   kv(y, "sp3", "gnss/orbit.sp3");
   kv(y, "clk", "gnss/clock.clk");
+  if (sc.gnss.satellite_antenna_offsets) kv(y, "antex", "gnss/satellites.atx");
   if (sc.lidar_enabled) {
     kv(y, "lidar_dir", "lidar");
     kv(y, "lidar_index", "lidar/index.csv");
@@ -112,12 +113,12 @@ std::string manifest_yaml(const Scenario& sc, const std::string& scenario_yaml, 
   y << YAML::Key << "simulated_effects" << YAML::Value << YAML::BeginMap;
   kv(y, "troposphere", sc.gnss.troposphere);
   kv(y, "ionosphere", sc.gnss.ionosphere);
-  kv(y, "solid_tide", false);
-  kv(y, "shapiro", false);
-  kv(y, "phase_wind_up", false);
-  kv(y, "satellite_antenna_offsets", false);
+  kv(y, "solid_tide", sc.gnss.solid_tide);
+  kv(y, "shapiro", sc.gnss.shapiro);
+  kv(y, "phase_wind_up", sc.gnss.phase_wind_up);
+  kv(y, "satellite_antenna_offsets", sc.gnss.satellite_antenna_offsets);
   kv(y, "receiver_antenna_offsets", false);
-  kv(y, "broadcast_orbit_errors", false);
+  kv(y, "broadcast_orbit_errors", sc.constellation.broadcast_errors());
   kv(y, "group_delays", false);
   y << YAML::EndMap;
   kv(y, "epochs", res.gnss_epochs);

@@ -161,6 +161,11 @@ void load_gnss(Config& cfg, Scenario& s) {
   cfg.get("gnss.rx_clock_random_walk_s_sqrt_s", g.rx_clock_random_walk_s_sqrt_s, 0.0);
   cfg.get("gnss.troposphere", g.troposphere);
   cfg.get("gnss.ionosphere", g.ionosphere);
+  // Physical effects a PPP corrects for (off by default).
+  cfg.get("gnss.solid_tide", g.solid_tide);
+  cfg.get("gnss.shapiro", g.shapiro);
+  cfg.get("gnss.phase_wind_up", g.phase_wind_up);
+  cfg.get("gnss.satellite_antenna_offsets", g.satellite_antenna_offsets);
   cfg.get("gnss.rel_humidity", g.rel_humidity, 0.0, 1.0);
   cfg.get("gnss.scene_visibility", s.scene_visibility);
   s.p_b_antenna_m = get_vec3(cfg, "gnss.p_b_antenna_m", s.p_b_antenna_m);
@@ -208,6 +213,10 @@ void load_constellation(Config& cfg, Scenario& s) {
   cfg.get("constellation.beidou_igso", c.beidou_igso);
   cfg.get("constellation.beidou_geo", c.beidou_geo);
   cfg.get_positive("constellation.nav_interval_s", c.nav_interval_s);
+  cfg.get("constellation.broadcast_radial_sigma_m", c.broadcast_radial_sigma_m, 0.0, 100.0);
+  cfg.get("constellation.broadcast_along_sigma_m", c.broadcast_along_sigma_m, 0.0, 100.0);
+  cfg.get("constellation.broadcast_cross_sigma_m", c.broadcast_cross_sigma_m, 0.0, 100.0);
+  cfg.get("constellation.broadcast_clock_sigma_s", c.broadcast_clock_sigma_s, 0.0, 1e-6);
   cfg.get_positive("constellation.clock_step_s", c.clock_step_s);
   cfg.get("constellation.clock_random_walk_s_sqrt_s", c.clock_random_walk_s_sqrt_s, 0.0);
   cfg.get_positive("products.sp3_interval_s", s.sp3_interval_s);

@@ -17,6 +17,7 @@ struct DatasetInput {
   std::string scenario;
   // Absolute or DIR-relative paths as found; empty when the manifest does not name the file.
   std::string truth, imu, rover_obs, base_obs, nav, sp3, clk, lidar_index;
+  std::string antex;  // files.antex: the simulated satellite antennas (gnss/satellites.atx), when written
   Eigen::Vector3d p_b_antenna_m = Eigen::Vector3d::Zero();  // IMU -> GNSS antenna, body FRD
   Eigen::Matrix3d R_b_l = Eigen::Matrix3d::Identity();       // T_imu_lidar rotation (LiDAR -> body)
   Eigen::Vector3d p_b_l_m = Eigen::Vector3d::Zero();
@@ -28,8 +29,8 @@ struct DatasetInput {
 // required entry or is not a gilnav dataset, Error when a file it names does not exist.
 DatasetInput read_dataset_manifest(const std::string& dir);
 
-// Sets input.obs, input.nav, input.sp3, input.clk and extrinsics.p_b_antenna_m from the dataset, the
-// systems of spp/ppp to the simulated ones, and the PPP models of effects the simulator did not put
+// Sets input.obs, input.nav, input.sp3, input.clk, input.satellite_antex (files.antex, when named) and
+// extrinsics.p_b_antenna_m from the dataset, the systems of spp/ppp to the simulated ones, and the PPP models of effects the simulator did not put
 // into the observations off (ppp.solid_tide, ppp.shapiro, ppp.wind_up; no satellite antenna offsets:
 // ppp.galileo_fallback_pco_m = 0). Call before applying --set, so the command line wins.
 void apply_dataset(Config& cfg, const DatasetInput& d);

@@ -12,8 +12,12 @@
 // Small eccentricities (<= 0.01, deterministic per satellite) give a non-zero relativistic clock term.
 // One KeplerEphemeris per satellite every nav_interval_s (toe = toc on the grid; BeiDou on whole BDT
 // hours). All records of a satellite describe the same Keplerian orbit exactly, and the "true" orbit
-// IS kepler_state of the record nearest in time: broadcast and precise orbits agree exactly (no
-// broadcast orbit error is emulated). Harmonic corrections, omega_dot, idot, group delays are 0.
+// IS kepler_state of the (true) record nearest in time (record()). The broadcast records (ephemerides(),
+// nav_data()) are these, or, with broadcast_*_sigma > 0, copies with per-record errors: radial (a + dr,
+// delta_n keeping the mean motion), along-track (M0 + ds / a), cross-track (i0 + dc1 / a, Omega0 +
+// dc2 / (a sin i)), clock (af0 + dt), each drawn N(0, sigma) per record, constant over the record and
+// jumping at the next one, as real broadcast errors do at an IODE change; precise products stay exact.
+// Harmonic corrections, omega_dot, idot, group delays are 0.
 //
 // Clocks: satellite clock minus system time = offset + drift (t - t0) + random walk (white frequency
 // noise, sigma clock_random_walk_s_sqrt_s * sqrt(dt), sampled on a clock_step_s grid and linearly
@@ -21,6 +25,16 @@
 // broadcast clock error is the random-walk increment since toc (cm level). SP3 / CLK clocks are the true
 // clock without the periodic relativistic term (IGS convention); the observable clock adds it
 // (kepler_state's dt_rel_s, equal to -2 r.v / c^2 for a Keplerian orbit).
+// Satellite antennas (satellite_antennas(), written by the dataset as gnss/satellites.atx): one ANTEX
+// satellite entry per PRN, valid from 2000-01-01, with phase-centre offsets of the size of the IGS20
+// values (body frame of the IGS yaw-steering convention: x toward the Sun side, z toward the Earth):
+//   GPS "BLOCK IIF"   G01 (0.394, 0, 1.25), G02 (0.394, 0, 1.25), G05 (0.394, 0, 1.15) m
+//   Galileo "GALILEO-2" E01 (0.125, -0.01, 0.80), E05 (0.125, -0.01, 0.70)
+//   BeiDou "BEIDOU-3M" C02 (-0.20, 0, 1.10), C06 (-0.20, 0, 1.05); "BEIDOU-3I" / "BEIDOU-2G" (IGSO/GEO)
+//     C02, C06 (0.60, 0, 1.10)
+// each z plus a deterministic per-satellite spread of +-5 cm, and a small nadir PCV (NOAZI, 0..17 deg
+// step 1 deg, +-3 mm, quadratic). The SP3 and broadcast orbits are the centre of mass; the simulator's
+// observations (GnssObsSimOptions::satellite_antenna_offsets) see the phase centres.
 // Frames/units: ECEF (the system's Earth-fixed frame, treated as identical) in m, m/s; times GPST; s.
 // Deterministic for a seed (std::mt19937_64 + std::normal_distribution of the standard library used).
 #pragma once
@@ -32,6 +46,7 @@
 #include "gilnav/core/satellite.hpp"
 #include "gilnav/core/time.hpp"
 #include "gilnav/gnss/ephemeris.hpp"
+#include "gilnav/io/antex.hpp"
 #include "gilnav/io/rinex_clock.hpp"
 #include "gilnav/io/rinex_nav.hpp"
 #include "gilnav/io/sp3.hpp"
@@ -50,6 +65,16 @@ struct ConstellationOptions {
   double clock_offset_max_s = 5e-4;          // |offset| drawn uniformly up to this
   double clock_drift_max_s_s = 1e-11;        // |drift| drawn uniformly up to this
   double clock_random_walk_s_sqrt_s = 2e-12; // white frequency noise [s/sqrt(s)]
+  // Broadcast ephemeris errors, 1-sigma per record (0 = exact broadcast). Of the size of GPS/Galileo
+  // (Montenbruck et al. 2015, GPS Solut. 19:321): radial 0.3, along 1.0, cross 0.6 m, clock 1.5 ns.
+  double broadcast_radial_sigma_m = 0.0;
+  double broadcast_along_sigma_m = 0.0;
+  double broadcast_cross_sigma_m = 0.0;
+  double broadcast_clock_sigma_s = 0.0;
+  bool broadcast_errors() const {
+    return broadcast_radial_sigma_m > 0 || broadcast_along_sigma_m > 0 || broadcast_cross_sigma_m > 0 ||
+           broadcast_clock_sigma_s > 0;
+  }
 };
 
 // Nominal orbit of one satellite. Angles rad, lengths m.
@@ -71,8 +96,9 @@ class SimConstellation {
   const ConstellationOptions& options() const { return opt_; }
   const std::vector<SimOrbit>& orbits() const { return orbits_; }
   std::vector<SatId> satellites() const;
-  const std::vector<KeplerEphemeris>& ephemerides() const { return records_; }
-  // Record of sat with toe nearest to t (nullptr for an unknown satellite).
+  // The broadcast records (what nav_data() writes; with errors when broadcast_*_sigma > 0).
+  const std::vector<KeplerEphemeris>& ephemerides() const { return broadcast_; }
+  // True record of sat with toe nearest to t (nullptr for an unknown satellite): the true orbit.
   const KeplerEphemeris* record(const SatId& sat, const GpsTime& t) const;
 
   // True state at GPST t: ECEF position/velocity, dt_sat_s = true clock + relativistic term (the
@@ -85,6 +111,7 @@ class SimConstellation {
   RinexNavData nav_data() const;            // all records + Klobuchar (GPS and BeiDou) + leap seconds
   Sp3Data sp3(double interval_s = 900.0) const;          // true orbit + clock, whole covered span
   RinexClockData clock_data(double interval_s = 30.0) const;
+  AntennaSet satellite_antennas() const;   // the satellites' antenna calibrations (see above)
 
   GpsTime first_time() const { return t_begin_; }  // span covered by records and clocks
   GpsTime last_time() const { return t_end_; }
@@ -97,6 +124,7 @@ class SimConstellation {
   GpsTime t0_, t_begin_, t_end_;
   std::vector<SimOrbit> orbits_;
   std::vector<KeplerEphemeris> records_;              // grouped by satellite, toe ascending
+  std::vector<KeplerEphemeris> broadcast_;            // records_ with the broadcast errors
   std::vector<std::pair<size_t, size_t>> rec_range_;  // per orbit: [first, last) in records_
   std::vector<std::vector<double>> clock_rw_s_;       // per orbit: random walk on the clock grid
 };

@@ -8,7 +8,8 @@
 //   gnss/rover.obs    RINEX 3.04 rover observations (antenna at gnss.p_b_antenna_m from the IMU)
 //   gnss/base.obs     RINEX 3.04 static base station (when gnss.base)
 //   gnss/nav.rnx      RINEX 3.04 broadcast ephemerides
-//   gnss/orbit.sp3    SP3-d precise orbits (true orbits), gnss/clock.clk RINEX clock 3.00
+//   gnss/orbit.sp3    SP3-d precise orbits (true orbits, centre of mass), gnss/clock.clk RINEX clock 3.00
+//   gnss/satellites.atx  ANTEX 1.4 satellite antenna PCO/PCV (when gnss.satellite_antenna_offsets)
 //   lidar/scan_NNNNNN.pcd  one binary PCD per sweep (x y z intensity ring time, LiDAR frame at each
 //                     point's firing time), lidar/index.csv scan start times (when lidar.enabled)
 #pragma once

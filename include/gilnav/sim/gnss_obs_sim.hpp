@@ -17,7 +17,23 @@
 // and the Niell mapping function of gnss/troposphere.hpp, as the SPP uses), I_f = Klobuchar L1 delay
 // (SimConstellation::klobuchar) * (f_L1 / f)^2, N_f a random integer per arc, noise e white Gaussian
 // with sigma = sigma_zenith / sin(el) (code, phase; Doppler constant) or from C/N0 (noise_from_cn0).
-// Group delays, antenna offsets, phase wind-up, Shapiro delay and tides are NOT simulated (zero).
+// Physical effects a PPP corrects for (GnssObsSimOptions, each off by default; the scenarios switch
+// them on), with the project's own models as the forward model:
+//   solid_tide: the true antenna position is p_rcv_ecef (the conventional, tide-free trajectory point)
+//     + the IERS 2010 solid Earth tide displacement (gnss/solid_tide.hpp, Sun/Moon of gnss/sun_moon.hpp,
+//     UT1 = UTC) at t_rx; rho, elevation, troposphere, ... are all computed from the displaced position.
+//   shapiro: + dS (gnss/relativity.hpp, satellite at transmission in the reception frame) on code and phase.
+//   phase_wind_up: L_f [cycles] += w (gnss/wind_up.hpp, the same number of cycles on every band; satellite
+//     axes = nominal yaw steering of gnss/satellite_attitude.hpp at t_tx, rotated into the reception
+//     frame; receiver dipoles from the AntennaAttitudeFn, default north/west). w is unwrapped
+//     continuously per arc of the satellite (restarting from the fraction in (-0.5, 0.5] when the
+//     satellite is lost); the Doppler does not contain the wind-up rate (< 1e-3 Hz static).
+//   satellite_antenna_offsets: the signal of band f leaves the satellite's phase centre CM + PCO_f
+//     (body frame of the nominal yaw attitude, SimConstellation::satellite_antennas(), the ANTEX the
+//     dataset writes) and the nadir PCV_f is added to code and phase; the orbit (SP3 and broadcast) stays
+//     the centre of mass. The flight time is iterated with the centre of mass (error < 0.1 mm).
+// Receiver antenna offsets (the simulated antenna point is its phase centre), group delays and
+// broadcast orbit/clock errors are NOT simulated (zero).
 // Visibility: a satellite is observed above the elevation mask unless the callback says Blocked; an
 // Nlos result adds extra_delay_m to code and phase and lowers C/N0 by cn0_loss_db; multipath_code_m /
 // multipath_phase_m (+ the per-band values and the diffuse Gauss-Markov term) are added to code / phase
@@ -38,6 +54,7 @@
 
 #include "gilnav/core/satellite.hpp"
 #include "gilnav/core/time.hpp"
+#include "gilnav/gnss/wind_up.hpp"
 #include "gilnav/io/rinex_obs.hpp"
 #include "gilnav/sim/constellation.hpp"
 
@@ -67,6 +84,11 @@ struct Visibility {
 // (satellite, receiver ECEF position, satellite ECEF position at transmission in the reception frame)
 using VisibilityFn = std::function<Visibility(const SatId&, const Eigen::Vector3d&, const Eigen::Vector3d&)>;
 using TrajectoryFn = std::function<Eigen::Vector3d(const GpsTime&)>;  // t (GPST) -> p_ecef [m]
+// Receiver antenna dipole axes in ECEF (wind-up) at t (GPST); empty = static antenna with x north, y west
+// (receiver_axes_north_west at the antenna position). A vehicle antenna with boresight up (-z of an FRD
+// body): ex = R_e_b x_b (forward), ey = -R_e_b y_b (left), see antenna_axes_from_body().
+using AntennaAttitudeFn = std::function<AntennaAxes(const GpsTime&)>;
+AntennaAxes antenna_axes_from_body(const Eigen::Matrix3d& R_e_b);
 
 // GPS, Galileo, BeiDou (out of line: an inlined initializer list trips GCC 12 -Wmaybe-uninitialized).
 std::vector<GnssSystem> sim_default_systems();
@@ -118,6 +140,12 @@ struct GnssObsSimOptions {
   double slip_cn0_ref_dbhz = 40.0;
   double slip_db_per_decade = 10.0;
   bool slip_on_path_switch = false;
+
+  // ---- physical effects a PPP corrects for (see the file comment; off by default) ----
+  bool solid_tide = false;
+  bool shapiro = false;
+  bool phase_wind_up = false;
+  bool satellite_antenna_offsets = false;
 };
 
 // Throws Error naming the first bad option ("gnss_obs_sim.cn0_fading_sigma_db must be >= 0").
@@ -127,7 +155,7 @@ void validate(const GnssObsSimOptions& opt);
 struct SimSatTruth {
   SatId sat;
   double el_rad = 0.0, az_rad = 0.0;
-  double range_m = 0.0;         // rho incl. Earth rotation
+  double range_m = 0.0;         // rho incl. Earth rotation, centre of mass -> true antenna (incl. tide)
   double sat_clock_s = 0.0;     // dts incl. relativistic term
   double tropo_m = 0.0;
   double iono_l1_m = 0.0;       // at 1575.42 MHz; I_f = iono_l1 (1575.42e6 / f)^2
@@ -141,7 +169,12 @@ struct SimSatTruth {
   bool band2 = true;                        // band 2 observed (code above the tracking threshold)
   bool phase[2] = {true, true};             // phase written
   double ambiguity_cycles[2] = {0.0, 0.0};  // N_f of the phase arc (also when the phase is not written)
-  Eigen::Vector3d p_sat_ecef = Eigen::Vector3d::Zero();  // at t_tx, ECEF of t_tx
+  double shapiro_m = 0.0;                   // Shapiro delay on code and phase [m] (0 when off)
+  double wind_up_cycles = 0.0;              // continuous phase wind-up added to L of both bands (0 when off)
+  double sat_antenna_m[2] = {0.0, 0.0};     // range change of the satellite PCO + PCV per band [m] (0 when off)
+  Eigen::Vector3d sat_pco_ecef_m[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};  // CM -> PC, ECEF of t_tx
+  Eigen::Vector3d p_sat_ecef = Eigen::Vector3d::Zero();  // centre of mass at t_tx, ECEF of t_tx
+  Eigen::Vector3d v_sat_ecef = Eigen::Vector3d::Zero();  // ECEF velocity at t_tx
   GpsTime t_tx;
 };
 
@@ -149,7 +182,9 @@ struct SimEpoch {
   ObsEpoch obs;              // time = time tag T; rx clock not written into the record
   GpsTime t_rx;              // true reception time (GPST)
   double rx_clock_s = 0.0;   // dtr
-  Eigen::Vector3d p_rcv_ecef = Eigen::Vector3d::Zero();
+  Eigen::Vector3d p_rcv_ecef = Eigen::Vector3d::Zero();  // conventional (tide-free) antenna position = trajectory(t_rx)
+  Eigen::Vector3d tide_ecef_m = Eigen::Vector3d::Zero();  // solid tide: true antenna = p_rcv_ecef + tide_ecef_m
+  Eigen::Vector3d p_sun_ecef = Eigen::Vector3d::Zero();   // at t_rx (set when an effect needs it)
   std::vector<SimSatTruth> truth;  // the observed satellites, in obs.sats order
   std::vector<SatId> blocked;      // above the mask, path Blocked
   std::vector<SatId> untracked;    // above the mask, visible, band 1 C/N0 below code_track_min_cn0_dbhz
@@ -166,8 +201,10 @@ RinexObsHeader sim_rinex_obs_header(const GnssObsSimOptions& opt, const Eigen::V
                                     const std::string& marker_name = "SIM");
 
 // Runs the whole interval. visibility may be empty (all line of sight above the mask).
+// attitude: receiver antenna axes for the wind-up (empty = static north/west).
 std::vector<SimEpoch> simulate_gnss_obs(const SimConstellation& constellation, const GnssObsSimOptions& opt,
-                                        const TrajectoryFn& trajectory, const VisibilityFn& visibility = {});
+                                        const TrajectoryFn& trajectory, const VisibilityFn& visibility = {},
+                                        const AntennaAttitudeFn& attitude = {});
 
 std::vector<ObsEpoch> observation_epochs(const std::vector<SimEpoch>& sim);
 

@@ -21,6 +21,8 @@
 //   lidar.min_range_m, lidar.max_range_m, lidar.p_b_l_m, lidar.rpy_b_l_deg, lidar.motion_distortion
 //   gnss.* (GnssObsSimOptions: systems, interval_s, elevation_mask_deg, code/phase/doppler sigmas,
 //   C/N0 profile, receiver clock, gps_l5), gnss.p_b_antenna_m (IMU -> antenna lever arm, body FRD),
+//   physical effects (GnssObsSimOptions, default off): gnss.solid_tide, gnss.shapiro, gnss.phase_wind_up,
+//   gnss.satellite_antenna_offsets (also writes gnss/satellites.atx),
 //   gnss.scene_visibility, gnss.base (a static open-sky base station), gnss.base_offset_enu_m,
 //   tracking (GnssObsSimOptions): gnss.cn0_fading_sigma_db, gnss.cn0_fading_tau_s, gnss.cn0_band2_offset_db, gnss.noise_from_cn0,
 //   gnss.noise_cn0_ref_dbhz, gnss.code_track_min_cn0_dbhz, gnss.phase_track_min_cn0_dbhz,
@@ -29,7 +31,8 @@
 //   gnss.reflection_max_distance_m, gnss.multipath, gnss.reflection_coefficient,
 //   gnss.correlator_spacing_chips, gnss.diffuse_code_sigma_m, gnss.diffuse_phase_sigma_m, gnss.diffuse_tau_s
 //   constellation.* (ConstellationOptions: gps_sats_per_plane, galileo, beidou, beidou_igso, beidou_geo,
-//   nav_interval_s, clock_*), products.sp3_interval_s, products.clk_interval_s
+//   nav_interval_s, clock_*, broadcast_radial_sigma_m, broadcast_along_sigma_m, broadcast_cross_sigma_m,
+//   broadcast_clock_sigma_s), products.sp3_interval_s, products.clk_interval_s
 #pragma once
 
 #include <Eigen/Core>
