@@ -84,6 +84,11 @@ TEST(SimDataset, SameSeedByteIdenticalOtherSeedOtherCity) {
   ASSERT_EQ(fa, files_below(b));
   ASSERT_GT(fa.size(), 40u);
   for (const auto& f : fa) EXPECT_EQ(test::read_file(a / f), test::read_file(b / f)) << f << " differs for the same seed";
+  // Regenerating a shorter run without LiDAR into the same folder leaves exactly that dataset.
+  ASSERT_EQ(sim("--scenario partly_blocked --set scenario.duration_s=2 --set lidar.enabled=false --set gnss.base=false --seed 7 --out '" +
+                b.string() + "'").status, 0);
+  EXPECT_FALSE(fs::exists(b / "lidar")) << "stale LiDAR scans left behind";
+  EXPECT_FALSE(fs::exists(b / "gnss/base.obs")) << "stale base station file left behind";
   EXPECT_NE(test::read_file(a / "gnss/rover.obs"), test::read_file(c / "gnss/rover.obs"));
   EXPECT_NE(test::read_file(a / "lidar/scan_000020.pcd"), test::read_file(c / "lidar/scan_000020.pcd"));
   // Another city: the scenes differ (buildings and route).

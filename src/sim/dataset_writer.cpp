@@ -37,6 +37,19 @@ class Stopwatch {
   std::chrono::steady_clock::time_point t_ = std::chrono::steady_clock::now();
 };
 
+// Files of an earlier run into the same folder that this run would not overwrite (LiDAR scans of a
+// longer run, a base station or ANTEX no longer simulated) go, so the folder is exactly this dataset.
+void remove_stale_outputs(const fs::path& root) {
+  std::error_code ec;
+  for (const char* f : {"gnss/base.obs", "gnss/satellites.atx", "lidar/index.csv"}) fs::remove(root / f, ec);
+  if (!fs::is_directory(root / "lidar")) return;
+  for (const auto& e : fs::directory_iterator(root / "lidar", ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("scan_", 0) == 0 && e.path().extension() == ".pcd") fs::remove(e.path(), ec);
+  }
+  if (fs::is_empty(root / "lidar", ec)) fs::remove(root / "lidar", ec);
+}
+
 void make_dir(const fs::path& p) {
   std::error_code ec;
   fs::create_directories(p, ec);
@@ -66,6 +79,7 @@ DatasetResult write_sim_dataset(const Scenario& sc, const std::string& scenario_
   DatasetResult res;
   res.dir = out_dir;
   const fs::path root(out_dir);
+  remove_stale_outputs(root);
   make_dir(root / "gnss");
   if (sc.lidar_enabled) make_dir(root / "lidar");
   Stopwatch sw;

@@ -59,7 +59,8 @@ struct DatasetResult {
 
 using ProgressFn = std::function<void(const std::string&)>;
 
-// Generates the scenario into out_dir (created; existing files of the layout are overwritten).
+// Generates the scenario into out_dir (created; files of the layout from an earlier run are replaced or,
+// when this run does not produce them, removed; other files are left alone).
 // scenario_yaml: the effective scenario parameters (Config::effective_yaml), copied into the manifest.
 // Throws Error naming the file that cannot be written.
 DatasetResult write_sim_dataset(const Scenario& scenario, const std::string& scenario_yaml, const std::string& out_dir,
