@@ -164,7 +164,11 @@ TEST(SimDataset, ShippedScenariosDeliverTheirRealism) {
   EXPECT_GT(hard.pdop_above_6_share, 0.2);  // PDOP often above 6
   const RealismFigures hk = realism_of("hk_canyon");
   const auto& k = hk.sats_by_system.at("all");
-  EXPECT_GT(k.nlos / (k.los + k.nlos), 0.35);  // heavy NLOS
+  // Calibrated against the UrbanNav TST drive (scripts/hk_canyon_calibration.sh): 16.5 satellites of
+  // G+E+C tracked there; a fifth or more of the received ones reflected only.
+  EXPECT_GT(k.los + k.nlos, 14.0);
+  EXPECT_LT(k.los + k.nlos, 19.0);
+  EXPECT_GT(k.nlos / (k.los + k.nlos), 0.15);
   const RealismFigures tun = realism_of("tunnel", 150.0);
   // 60 s in the tunnel (660 m at 11 m/s) without a single satellite, give or take the portals.
   EXPECT_NEAR(tun.epochs_lt4_received_share * 151.0, 60.0, 6.0);

@@ -40,6 +40,11 @@ lidar:
   model: vlp16
   p_b_l_m: [0.0, 0.0, -1.5]
 gnss:
+  # physical effects a PPP corrects for, in the observations (gnss/satellites.atx holds the antennas)
+  solid_tide: true
+  shapiro: true
+  phase_wind_up: true
+  satellite_antenna_offsets: true
   systems: [G, E, C]
   interval_s: 1
   elevation_mask_deg: 10
