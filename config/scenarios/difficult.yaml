@@ -64,3 +64,9 @@ gnss:
   nlos_cn0_loss_db: 12
   diffuse_code_sigma_m: 0.4
   diffuse_phase_sigma_m: 0.003
+constellation:
+  # broadcast orbit/clock errors of the GPS/Galileo size (per nav record; SP3 and CLK stay exact)
+  broadcast_radial_sigma_m: 0.3
+  broadcast_along_sigma_m: 1.0
+  broadcast_cross_sigma_m: 0.6
+  broadcast_clock_sigma_s: 1.5e-9

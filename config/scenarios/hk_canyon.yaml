@@ -105,3 +105,8 @@ constellation:
   # Hong Kong (its BeiDou are IGSO C06-C16 and MEO): the receiver did not track them, so neither does the
   # simulated one (with GEOs the canyon tracked 8 BeiDou against the real 6).
   beidou_geo: false
+  # broadcast orbit/clock errors of the GPS/Galileo size (per nav record; SP3 and CLK stay exact)
+  broadcast_radial_sigma_m: 0.3
+  broadcast_along_sigma_m: 1.0
+  broadcast_cross_sigma_m: 0.6
+  broadcast_clock_sigma_s: 1.5e-9
