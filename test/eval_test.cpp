@@ -106,6 +106,35 @@ TEST(Eval, AssociationToleranceAndAvailability) {
   EXPECT_NEAR(r.availability, 0.70, 1e-12);
 }
 
+// A dense truth (a simulator's 200 Hz IMU-point truth) against a 1 Hz estimate: availability counts the
+// truth epochs on the estimate's grid, not all 200 per second.
+TEST(Eval, DenseTruthAvailabilityOnTheEstimateGrid) {
+  Truth truth;
+  Trajectory dense;
+  const Eigen::Vector3d o = ecef_from_geodetic(kOrigin);
+  for (int i = 0; i <= 2000; ++i) {  // 10 s at 200 Hz
+    TrajectoryEpoch e;
+    e.t = GpsTime::from_week_tow(2111, 1000.0 + i * 0.005);
+    e.p_ecef = o;
+    e.status = SolutionStatus::Fix;
+    dense.epochs.push_back(e);
+  }
+  truth.trajectory = dense;
+  Trajectory est;
+  est.source = "est";
+  for (int i = 0; i <= 10; ++i) {
+    if (i == 4) continue;  // one second without a solution
+    TrajectoryEpoch e = dense.epochs[static_cast<size_t>(200 * i)];
+    est.epochs.push_back(e);
+  }
+  const EvalResult r = evaluate(truth, est, EvalOptions{});
+  EXPECT_EQ(r.truth_epochs, 2001);
+  EXPECT_EQ(r.expected_epochs, 11);
+  EXPECT_EQ(r.epochs, 10);
+  EXPECT_NEAR(r.estimate_interval_s, 1.0, 1e-9);
+  EXPECT_NEAR(r.availability, 10.0 / 11.0, 1e-12);
+}
+
 TEST(Eval, WindowSkipAndConvergence) {
   Truth truth;
   truth.trajectory = truth_drive(1000);

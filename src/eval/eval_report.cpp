@@ -30,7 +30,11 @@ std::string format_eval_table(const EvalResult& r, const std::string& truth_name
   o += "truth:    " + truth_name + "\n";
   o += "window:   " + to_string(r.window_start) + " .. " + to_string(r.window_end) + " GPST, scored from " +
        to_string(r.score_start) + "\n";
-  o += strprintf("epochs:   %d scored of %d truth epochs, availability %.1f %%\n", r.epochs, r.truth_epochs, 100.0 * r.availability);
+  if (r.expected_epochs != r.truth_epochs)
+    o += strprintf("epochs:   %d scored of %d expected at the estimate's %.3g s interval (%d truth epochs), availability %.1f %%\n",
+                   r.epochs, r.expected_epochs, r.estimate_interval_s, r.truth_epochs, 100.0 * r.availability);
+  else
+    o += strprintf("epochs:   %d scored of %d truth epochs, availability %.1f %%\n", r.epochs, r.truth_epochs, 100.0 * r.availability);
   o += "\n";
   o += strprintf("%-12s %9s %9s %9s\n", "[m]", "E", "N", "U");
   o += strprintf("%-12s %9.3f %9.3f %9.3f\n", "RMSE", r.rmse_enu.x(), r.rmse_enu.y(), r.rmse_enu.z());
@@ -59,6 +63,7 @@ std::string format_eval_json(const EvalResult& r) {
   j["epochs"] = r.epochs;
   j["truth_epochs"] = r.truth_epochs;
   j["availability"] = r.availability;
+  j["expected_epochs"] = r.expected_epochs;
   j["rmse_enu"] = vec(r.rmse_enu);
   j["mean_enu"] = vec(r.mean_enu);
   j["std_enu"] = vec(r.std_enu);

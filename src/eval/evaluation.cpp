@@ -84,6 +84,24 @@ EvalResult evaluate(const Truth& truth, const Trajectory& est, const EvalOptions
   if (r.window_end < r.window_start) throw Error("evaluation window ends before it starts");
   r.score_start = r.window_start + opt.skip_s;
 
+  // The estimate's nominal interval, and whether the truth is much denser than it.
+  std::vector<double> dts;
+  for (size_t i = 1; i < est.epochs.size(); ++i) dts.push_back(est.epochs[i].t - est.epochs[i - 1].t);
+  if (!dts.empty()) {
+    std::nth_element(dts.begin(), dts.begin() + static_cast<std::ptrdiff_t>(dts.size() / 2), dts.end());
+    r.estimate_interval_s = dts[dts.size() / 2];
+  }
+  double truth_dt = 0.0;
+  if (truth.trajectory && ref.size() > 1) truth_dt = (ref.back().t - ref.front().t) / static_cast<double>(ref.size() - 1);
+  const bool decimate = truth.trajectory && r.estimate_interval_s > 0.0 && truth_dt > 0.0 && truth_dt < 0.5 * r.estimate_interval_s;
+  // The truth epoch nearest to each point of the estimate's grid: phase in [-truth_dt / 2, truth_dt / 2).
+  const auto on_estimate_grid = [&](const GpsTime& t) {
+    double ph = std::fmod(t - est.epochs.front().t, r.estimate_interval_s);
+    if (ph < 0.0) ph += r.estimate_interval_s;
+    if (ph >= 0.5 * r.estimate_interval_s) ph -= r.estimate_interval_s;
+    return ph >= -0.5 * truth_dt && ph < 0.5 * truth_dt;
+  };
+
   std::vector<Pair> pairs;
   std::vector<bool> scored;
   for (const auto& t : ref) {
@@ -91,12 +109,22 @@ EvalResult evaluate(const Truth& truth, const Trajectory& est, const EvalOptions
     const bool in_score = t.t >= r.score_start;
     if (truth.trajectory) {
       if (in_score) ++r.truth_epochs;
+      if (in_score && (!decimate || on_estimate_grid(t.t))) ++r.expected_epochs;
       if (const TrajectoryEpoch* e = associate(est.epochs, t.t, opt.time_tolerance_s)) {
+        // A truth denser than the tolerance matches one estimate epoch several times: keep the nearest.
+        if (!pairs.empty() && pairs.back().est == e) {
+          if (std::abs(t.t - e->t) < std::abs(pairs.back().truth->t - e->t)) {
+            pairs.back().truth = &t;
+            scored.back() = in_score;
+          }
+          continue;
+        }
         pairs.push_back({e, &t});
         scored.push_back(in_score);
       }
     } else {
       if (in_score) ++r.truth_epochs;
+      if (in_score) ++r.expected_epochs;
       if (t.status != SolutionStatus::None) {
         pairs.push_back({&t, nullptr});
         scored.push_back(in_score);
@@ -147,7 +175,7 @@ EvalResult evaluate(const Truth& truth, const Trajectory& est, const EvalOptions
   }
   if (r.epochs == 0) throw Error("no estimate epoch inside the scored window (after --skip)");
   const double n = r.epochs;
-  r.availability = r.truth_epochs > 0 ? n / r.truth_epochs : 0.0;
+  r.availability = r.expected_epochs > 0 ? std::min(1.0, n / r.expected_epochs) : 0.0;
   r.mean_enu = sum / n;
   r.rmse_enu = (sq / n).cwiseSqrt();
   r.std_enu = (sq / n - r.mean_enu.cwiseAbs2()).cwiseMax(0.0).cwiseSqrt();

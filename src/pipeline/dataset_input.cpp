@@ -99,6 +99,7 @@ void apply_dataset(Config& cfg, const DatasetInput& d) {
   cfg.set("ppp.solid_tide", effect("solid_tide") ? "true" : "false", where);
   cfg.set("ppp.shapiro", effect("shapiro") ? "true" : "false", where);
   cfg.set("ppp.wind_up", effect("phase_wind_up") ? "true" : "false", where);
+  if (!effect("receiver_antenna_offsets")) cfg.set("ppp.receiver_antenna", "false", where);
   if (!effect("satellite_antenna_offsets"))
     cfg.set("ppp.galileo_fallback_pco_m", std::vector<std::string>{"0", "0", "0"}, where);
   cfg.set("extrinsics.p_b_antenna_m",

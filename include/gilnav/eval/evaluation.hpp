@@ -52,6 +52,11 @@ struct EvalResult {
   GpsTime window_start, window_end, score_start;
   int truth_epochs = 0;   // truth epochs in the scored part of the window
   int epochs = 0;         // of these, epochs with an estimate
+  // Truth epochs the estimate could have matched: all of them, or, when the truth is denser than the
+  // estimate (a 200 Hz simulator truth against 1 Hz GNSS), those on the estimate's grid (its median
+  // interval). availability = epochs / expected_epochs.
+  int expected_epochs = 0;
+  double estimate_interval_s = 0.0;  // median interval of the estimate epochs (0: a single epoch)
   double availability = 0.0;
   Eigen::Vector3d rmse_enu = Eigen::Vector3d::Zero();
   Eigen::Vector3d mean_enu = Eigen::Vector3d::Zero();
