@@ -20,7 +20,7 @@ struct World {
     SceneOptions o;
     o.density = density;
     o.seed = 11;
-    scene = generate_scene(demo_trajectory_options().waypoints_en_m, o);
+    scene = generate_scene(demo_trajectory_options().waypoints_en_m, o, traj.road_centre_line());  // on its hill
   }
   // First scan starting at full cruise speed (10 m/s) on the first straight.
   int cruising_scan() const {
@@ -93,6 +93,80 @@ TEST(LidarSim, NoiseFreePointsLieOnSurfacesWithPerPointPoses) {
   double worst_still = 0.0;
   for (const auto& p : still.points) worst_still = std::max(worst_still, w.scene.distance_to_surface(to_enu0(start, p.p_l)));
   EXPECT_LT(worst_still, 1e-6);
+}
+
+// The demo city with a -3 m and a +3 m hill on the first leg (the ground follows the road).
+struct HillyWorld {
+  TrajectoryGenerator traj{options()};
+  Scene scene;
+  static TrajectoryOptions options() {
+    TrajectoryOptions t = demo_trajectory_options();
+    t.stops.clear();
+    t.hills = {{20.0, 50.0, -3.0}, {80.0, 50.0, 3.0}};
+    return t;
+  }
+  explicit HillyWorld(CityDensity density) {
+    SceneOptions o;
+    o.density = density;
+    o.seed = 11;
+    scene = generate_scene(traj.options().waypoints_en_m, o, traj.road_centre_line());
+  }
+  // First scan whose start is at arc length >= s.
+  int scan_at(double s) const {
+    for (int k = 0;; ++k)
+      if (traj.sample(k * 0.1).s_m >= s) return k;
+  }
+};
+
+TEST(LidarSim, NoiseFreePointsLieOnTheTerrainOnHills) {
+  const HillyWorld w(CityDensity::Suburban);
+  ASSERT_NE(w.scene.terrain(), nullptr);
+  LidarOptions o;
+  o.range_noise_m = 0.0;
+  LidarSimulator sim(w.scene, w.traj, o);
+  // Down the steepest part of the -3 m ramp, at its foot, and up the steepest part of the +3 m ramp.
+  for (const double s_m : {45.0, 70.0, 105.0}) {
+    const LidarScan s = sim.scan(w.scan_at(s_m));
+    ASSERT_GT(s.points.size(), 10000u) << s_m;
+    double worst = 0.0;
+    size_t ground = 0;
+    for (const auto& p : s.points) {
+      const Eigen::Vector3d q = to_enu0(sim.pose(s.t_start_s + p.time_s), p.p_l);
+      worst = std::max(worst, w.scene.distance_to_surface(q));
+      ground += std::abs(q.z() - w.scene.ground_height_m(q.x(), q.y())) < 1e-6;
+    }
+    EXPECT_LT(worst, 1e-6) << s_m;
+    EXPECT_GT(ground, s.points.size() / 4) << s_m;
+  }
+  // With noise: within 4 sigma of the surfaces.
+  o.range_noise_m = 0.03;
+  const LidarScan s = LidarSimulator(w.scene, w.traj, o).scan(w.scan_at(45.0));
+  size_t within = 0;
+  for (const auto& p : s.points)
+    within += w.scene.distance_to_surface(to_enu0(sim.pose(s.t_start_s + p.time_s), p.p_l)) <= 4.0 * o.range_noise_m;
+  EXPECT_GT(static_cast<double>(within) / s.points.size(), 0.999);
+}
+
+TEST(LidarSim, PointsPerScanOnADownhillLikeOnTheFlat) {
+  // Open country: the ground gives most points. Before the terrain, the vehicle drove below the flat
+  // ground on a downhill and saw ~2 % of them.
+  const HillyWorld w(CityDensity::OpenSky);
+  LidarSimulator sim(w.scene, w.traj, LidarOptions());
+  const double flat = static_cast<double>(sim.scan(w.scan_at(10.0)).points.size());
+  const double down = static_cast<double>(sim.scan(w.scan_at(45.0)).points.size());
+  const double up = static_cast<double>(sim.scan(w.scan_at(105.0)).points.size());
+  RecordProperty("points_flat_down_up", std::to_string(flat) + " " + std::to_string(down) + " " + std::to_string(up));
+  EXPECT_GT(flat, 8000.0);
+  EXPECT_NEAR(down / flat, 1.0, 0.3);
+  EXPECT_NEAR(up / flat, 1.0, 0.3);
+  // The IMU stays -ground_z_m above the ground all along the drive.
+  double worst = 0.0;
+  for (double t = 0.0; t <= w.traj.duration_s(); t += 0.05) {
+    const Eigen::Vector3d p = w.traj.sample(t).p_enu0;
+    worst = std::max(worst, std::abs(p.z() - w.scene.ground_height_m(p.x(), p.y()) - 0.5));
+  }
+  RecordProperty("imu_height_error_m", std::to_string(worst));
+  EXPECT_LT(worst, 1e-2);  // bilinear 2 m cells on a 3 m / 50 m ramp: ~4 mm
 }
 
 TEST(LidarSim, RangeNoiseWithinFourSigmaAndDeterministic) {

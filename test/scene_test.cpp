@@ -192,3 +192,32 @@ TEST(Scene, BadParametersNamed) {
   Scene s;
   EXPECT_THROW(s.add_box({Eigen::Vector3d(1, 1, 1), Eigen::Vector3d(0, 2, 2), SurfaceKind::Building}), Error);
 }
+
+TEST(Scene, FlatTerrainCastsLikeThePlane) {
+  // A terrain at ground_z_m everywhere is the plane: same hits, ranges and normals.
+  SceneOptions o;
+  o.seed = 5;
+  const Scene plane = generate_scene(kRoute, o);
+  Scene flat = plane;
+  flat.set_terrain(Terrain::sample({-100.0, -100.0}, {300.0, 520.0}, 2.0, [&](double, double) { return o.ground_z_m; }));
+  flat.build_index();
+  std::mt19937_64 g(8);
+  auto u = [&](double a, double b) { return a + (b - a) * static_cast<double>(g() >> 11) * 0x1.0p-53; };
+  int ground = 0;
+  for (int k = 0; k < 5000; ++k) {
+    const Eigen::Vector3d o3(u(-150, 350), u(-150, 570), u(-0.4, 20));
+    const Eigen::Vector3d d(u(-1, 1), u(-1, 1), u(-1, 0.3));
+    const auto a = plane.cast(o3, d, 300.0), b = flat.cast(o3, d, 300.0);
+    ASSERT_EQ(a.has_value(), b.has_value()) << k;
+    if (!a) continue;
+    EXPECT_NEAR(a->range_m, b->range_m, 1e-9) << k;
+    EXPECT_EQ(a->object_id, b->object_id) << k;
+    EXPECT_TRUE(a->normal.isApprox(b->normal, 1e-12)) << k;
+    ground += a->object_id == Scene::kGroundId;
+    EXPECT_NEAR(plane.distance_to_surface(o3), flat.distance_to_surface(o3), 1e-9) << k;
+  }
+  EXPECT_GT(ground, 1500);
+  // Below the ground (inside the solid): no ground hit either way.
+  EXPECT_FALSE(flat.cast(Eigen::Vector3d(0, 5, -1), Eigen::Vector3d(0, 0, -1), 100.0));
+  EXPECT_FALSE(flat.cast(Eigen::Vector3d(0, 5, o.ground_z_m), Eigen::Vector3d(0.1, 0, -1), 100.0));
+}

@@ -86,7 +86,8 @@ DatasetResult write_sim_dataset(const Scenario& sc, const std::string& scenario_
 
   // Trajectory and scene.
   const TrajectoryGenerator traj(sc.trajectory);
-  const Scene scene = generate_scene(sc.trajectory.waypoints_en_m, sc.scene);
+  // The ground follows the road's hills (a flat plane on a route without them).
+  const Scene scene = generate_scene(sc.trajectory.waypoints_en_m, sc.scene, traj.road_centre_line());
   res.seconds["scene"] = sw.lap();
   say(strprintf("scene: %zu buildings/decks, %zu poles/trees", scene.boxes().size(), scene.cylinders().size()));
 

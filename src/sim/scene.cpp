@@ -1,4 +1,5 @@
-// Scene ray casting: slab test (boxes), quadratic (vertical cylinders), plane (ground), uniform 2D grid.
+// Scene ray casting: slab test (boxes), quadratic (vertical cylinders), plane or terrain (ground), uniform
+// 2D grid.
 #include "gilnav/sim/scene.hpp"
 
 #include <Eigen/Geometry>
@@ -108,6 +109,34 @@ int Scene::add_cylinder(const SceneCylinder& c) {
   return kCylinderIdBase + static_cast<int>(cylinders_.size()) - 1;
 }
 
+void Scene::set_terrain(Terrain t) { terrain_ = std::make_shared<const Terrain>(std::move(t)); }
+
+bool Scene::hit_ground(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_max, bool brute_force,
+                       Hit& h) const {
+  if (terrain_) {
+    // The normal only once the ground is the nearest hit (at the end of cast / cast_brute_force).
+    if (brute_force) {
+      const auto th = terrain_->intersect_brute_force(o, d, t_max);
+      if (!th) return false;
+      h.range_m = th->t;
+    } else {
+      const auto t = terrain_->intersect_range(o, d, t_max);
+      if (!t) return false;
+      h.range_m = *t;
+    }
+    h.normal = Eigen::Vector3d::UnitZ();
+  } else {
+    if (!(d.z() < 0.0 && o.z() > ground_z_)) return false;
+    const double t = (ground_z_ - o.z()) / d.z();
+    if (!(t > kTMin && t <= t_max)) return false;
+    h.range_m = t;
+    h.normal = Eigen::Vector3d::UnitZ();
+  }
+  h.object_id = kGroundId;
+  h.kind = SurfaceKind::Ground;
+  return true;
+}
+
 void Scene::build_index() {
   cells_.clear();
   nx_ = ny_ = 0;
@@ -173,17 +202,10 @@ std::optional<Hit> Scene::cast_brute_force(const Eigen::Vector3d& origin, const 
   for (size_t i = 0; i < cylinders_.size(); ++i)
     if (hit_object(kCylinderIdBase + static_cast<int>(i), origin, d, std::min(max_range_m, best.range_m), h))
       best = h;
-  if (d.z() < 0.0 && origin.z() > ground_z_) {
-    const double t = (ground_z_ - origin.z()) / d.z();
-    if (t > kTMin && t <= max_range_m && t < best.range_m) {
-      best.range_m = t;
-      best.normal = Eigen::Vector3d::UnitZ();
-      best.object_id = kGroundId;
-      best.kind = SurfaceKind::Ground;
-    }
-  }
+  if (hit_ground(origin, d, std::min(max_range_m, best.range_m), true, h) && h.range_m < best.range_m) best = h;
   if (best.range_m == kInf) return std::nullopt;
   best.point = origin + best.range_m * d;
+  if (terrain_ && best.object_id == kGroundId) best.normal = terrain_->normal(best.point.x(), best.point.y());
   return best;
 }
 
@@ -193,15 +215,7 @@ std::optional<Hit> Scene::cast(const Eigen::Vector3d& origin, const Eigen::Vecto
   Hit best;
   best.range_m = kInf;
   // Ground first: it bounds the walk.
-  if (d.z() < 0.0 && origin.z() > ground_z_) {
-    const double t = (ground_z_ - origin.z()) / d.z();
-    if (t > kTMin && t <= max_range_m) {
-      best.range_m = t;
-      best.normal = Eigen::Vector3d::UnitZ();
-      best.object_id = kGroundId;
-      best.kind = SurfaceKind::Ground;
-    }
-  }
+  hit_ground(origin, d, max_range_m, false, best);
   if (nx_ > 0) {
     // Clip the ray to the grid rectangle.
     double t0 = 0.0, t1 = std::min(max_range_m, best.range_m);
@@ -247,6 +261,7 @@ std::optional<Hit> Scene::cast(const Eigen::Vector3d& origin, const Eigen::Vecto
   }
   if (best.range_m == kInf) return std::nullopt;
   best.point = origin + best.range_m * d;
+  if (terrain_ && best.object_id == kGroundId) best.normal = terrain_->normal(best.point.x(), best.point.y());
   return best;
 }
 
@@ -290,7 +305,7 @@ std::optional<Scene::Reflection> Scene::reflection(const Eigen::Vector3d& receiv
 }
 
 double Scene::distance_to_surface(const Eigen::Vector3d& p) const {
-  double best = std::abs(p.z() - ground_z_);
+  double best = terrain_ ? terrain_->distance(p) : std::abs(p.z() - ground_z_);
   for (const auto& b : boxes_) {
     const Eigen::Vector3d out = (b.lo - p).cwiseMax(p - b.hi).cwiseMax(0.0);
     const double d = out.isZero(0.0) ? std::min((p - b.lo).minCoeff(), (b.hi - p).minCoeff()) : out.norm();

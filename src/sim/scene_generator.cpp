@@ -1,10 +1,13 @@
-// City generation along a route: buildings, poles/trees, tunnel, overpass (see scene.hpp).
+// City generation along a route: buildings, poles/trees, tunnel, overpass, optionally on a terrain that
+// follows the road (see scene.hpp).
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "gilnav/core/error.hpp"
 #include "gilnav/sim/scene.hpp"
@@ -121,9 +124,17 @@ void validate(const SceneOptions& o) {
     require(o.overpass_deck_m > 0.0, "overpass_deck_m", "must be > 0");
   }
   require(o.grid_cell_m > 0.0, "grid_cell_m", "must be > 0");
+  require(o.terrain_cell_m > 0.0 && std::isfinite(o.terrain_cell_m), "terrain_cell_m", "must be > 0");
+  require(o.terrain_margin_m >= 0.0 && std::isfinite(o.terrain_margin_m), "terrain_margin_m", "must be >= 0");
+  require(o.terrain_footing_m >= 0.0 && std::isfinite(o.terrain_footing_m), "terrain_footing_m", "must be >= 0");
 }
 
 Scene generate_scene(const std::vector<Eigen::Vector2d>& route_en_m, const SceneOptions& opt) {
+  return generate_scene(route_en_m, opt, {});
+}
+
+Scene generate_scene(const std::vector<Eigen::Vector2d>& route_en_m, const SceneOptions& opt,
+                     const std::vector<Eigen::Vector3d>& road_centre_enu_m) {
   validate(opt);
   Polyline r;
   for (const auto& q : route_en_m) {
@@ -146,6 +157,20 @@ Scene generate_scene(const std::vector<Eigen::Vector2d>& route_en_m, const Scene
   std::mt19937_64 rng(opt.seed);
   Scene scene(opt.ground_z_m, opt.grid_cell_m);
   const double half_w = opt.street_width_m / 2.0, g = opt.ground_z_m;
+  bool hilly = false;
+  for (const auto& q : road_centre_enu_m) {
+    if (!q.allFinite()) throw Error("generate_scene: road centre line point is not finite");
+    hilly = hilly || std::abs(q.z()) > 1e-9;
+  }
+  if (hilly)
+    scene.set_terrain(road_following_terrain(road_centre_enu_m, g, opt.terrain_cell_m, opt.terrain_margin_m));
+  const Terrain* ter = scene.terrain();
+  // Where objects stand: the bottom at the lowest ground under the footprint (minus the footing), the
+  // height from the ground at the centre. Flat: exactly ground_z_m, as without a terrain.
+  auto base_low = [&](const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) {
+    return ter ? ter->height_range(lo, hi).first - opt.terrain_footing_m : g;
+  };
+  auto base_at = [&](const Eigen::Vector2d& c) { return ter ? ter->height(c) : g; };
   auto in_tunnel = [&](double s0, double s1) { return opt.tunnel && s1 >= opt.tunnel_s0_m && s0 <= opt.tunnel_s1_m; };
 
   // Buildings, each side walked separately along the whole route.
@@ -168,8 +193,8 @@ Scene generate_scene(const std::vector<Eigen::Vector2d>& route_en_m, const Scene
       const Eigen::Vector2d lo = centre - h, hi = centre + h;
       const double along = 2.0 * (h.x() * std::abs(t.x()) + h.y() * std::abs(t.y()));
       if (present && !in_tunnel(s, s + along) && rect_route_distance(r, lo, hi) >= half_w)
-        scene.add_box({Eigen::Vector3d(lo.x(), lo.y(), g), Eigen::Vector3d(hi.x(), hi.y(), g + height),
-                       SurfaceKind::Building});
+        scene.add_box({Eigen::Vector3d(lo.x(), lo.y(), base_low(lo, hi)),
+                       Eigen::Vector3d(hi.x(), hi.y(), base_at(centre) + height), SurfaceKind::Building});
       s += along + gap;
     }
   }
@@ -190,7 +215,8 @@ Scene generate_scene(const std::vector<Eigen::Vector2d>& route_en_m, const Scene
           const Eigen::Vector2d q = c + side * off * Eigen::Vector2d(-t.y(), t.x());
           const double rad = k == 0 ? opt.pole_radius_m : tr;
           if (point_route_distance(r, q) < off - 1e-6) continue;  // would stand in the street at a corner
-          scene.add_cylinder({q, rad, g, g + (k == 0 ? opt.pole_height_m : th),
+          const Eigen::Vector2d rr = Eigen::Vector2d::Constant(rad);
+          scene.add_cylinder({q, rad, base_low(q - rr, q + rr), base_at(q) + (k == 0 ? opt.pole_height_m : th),
                               k == 0 ? SurfaceKind::Pole : SurfaceKind::Tree});
         }
       }
@@ -198,7 +224,7 @@ Scene generate_scene(const std::vector<Eigen::Vector2d>& route_en_m, const Scene
   }
 
   // Tunnel: walls at +-half_w and a roof, as axis-aligned boxes over pieces of <= 2 m (one per leg piece
-  // when the leg is axis-aligned).
+  // when the leg is axis-aligned; on a terrain, one per 5 cm of road height change).
   if (opt.tunnel) {
     const double s1 = std::min(opt.tunnel_s1_m, r.length()), wall = opt.tunnel_wall_m;
     for (size_t i = 1; i < r.p.size(); ++i) {
@@ -206,20 +232,38 @@ Scene generate_scene(const std::vector<Eigen::Vector2d>& route_en_m, const Scene
       if (b <= a) continue;
       const Eigen::Vector2d t = (r.p[i] - r.p[i - 1]).normalized();
       const bool axis = std::abs(t.x()) < 1e-12 || std::abs(t.y()) < 1e-12;
-      const int pieces = axis ? 1 : static_cast<int>(std::ceil((b - a) / 2.0));
-      const double step = (b - a) / pieces;
+      // Pieces [x_k, x_k+1] along the leg: one on an axis-aligned leg, <= 2 m on a diagonal one; on a
+      // terrain an axis-aligned leg is cut wherever the road has risen or fallen 5 cm since the last cut
+      // (a level stretch stays one piece, a grade becomes a staircase of <= 5 cm steps).
+      std::vector<std::pair<double, double>> piece;  // (centre offset from a, half length)
+      if (ter && axis) {
+        auto z_at = [&](double x) { return ter->height(r.p[i - 1] + (x - r.s[i - 1]) * t); };
+        double x0 = a, z0 = z_at(a);
+        for (double x = a + 0.5; x < b; x += 0.5)
+          if (std::abs(z_at(x) - z0) > 0.05) {
+            piece.emplace_back(0.5 * (x0 + x) - a, 0.5 * (x - x0));
+            x0 = x;
+            z0 = z_at(x);
+          }
+        piece.emplace_back(0.5 * (x0 + b) - a, 0.5 * (b - x0));
+      } else {
+        const int pieces = axis ? 1 : static_cast<int>(std::ceil((b - a) / 2.0));
+        const double step = (b - a) / pieces;
+        for (int k = 0; k < pieces; ++k) piece.emplace_back((k + 0.5) * step, step / 2);
+      }
       const Eigen::Vector2d n(-t.y(), t.x());
-      for (int k = 0; k < pieces; ++k) {
-        const Eigen::Vector2d c = r.p[i - 1] + (a - r.s[i - 1] + (k + 0.5) * step) * t;
+      for (const auto& [mid, half] : piece) {
+        const Eigen::Vector2d c = r.p[i - 1] + (a - r.s[i - 1] + mid) * t;
         Eigen::Vector2d lo, hi;
+        const double roof = base_at(c) + opt.tunnel_height_m;
         for (int side = -1; side <= 1; side += 2) {
-          oriented_aabb(c + side * (half_w + wall / 2) * n, t, step / 2, wall / 2, lo, hi);
-          scene.add_box({Eigen::Vector3d(lo.x(), lo.y(), g), Eigen::Vector3d(hi.x(), hi.y(), g + opt.tunnel_height_m),
+          oriented_aabb(c + side * (half_w + wall / 2) * n, t, half, wall / 2, lo, hi);
+          scene.add_box({Eigen::Vector3d(lo.x(), lo.y(), base_low(lo, hi)), Eigen::Vector3d(hi.x(), hi.y(), roof),
                          SurfaceKind::Tunnel});
         }
-        oriented_aabb(c, t, step / 2, half_w + wall, lo, hi);
-        scene.add_box({Eigen::Vector3d(lo.x(), lo.y(), g + opt.tunnel_height_m),
-                       Eigen::Vector3d(hi.x(), hi.y(), g + opt.tunnel_height_m + wall), SurfaceKind::Tunnel});
+        oriented_aabb(c, t, half, half_w + wall, lo, hi);
+        scene.add_box({Eigen::Vector3d(lo.x(), lo.y(), roof), Eigen::Vector3d(hi.x(), hi.y(), roof + wall),
+                       SurfaceKind::Tunnel});
       }
     }
   }
@@ -229,8 +273,8 @@ Scene generate_scene(const std::vector<Eigen::Vector2d>& route_en_m, const Scene
     Eigen::Vector2d c, t, lo, hi;
     r.at(opt.overpass_s_m, c, t);
     oriented_aabb(c, t, opt.overpass_width_m / 2, 1.5 * opt.street_width_m, lo, hi);
-    scene.add_box({Eigen::Vector3d(lo.x(), lo.y(), g + opt.overpass_clearance_m),
-                   Eigen::Vector3d(hi.x(), hi.y(), g + opt.overpass_clearance_m + opt.overpass_deck_m),
+    const double deck = base_at(c) + opt.overpass_clearance_m;
+    scene.add_box({Eigen::Vector3d(lo.x(), lo.y(), deck), Eigen::Vector3d(hi.x(), hi.y(), deck + opt.overpass_deck_m),
                    SurfaceKind::Overpass});
   }
   scene.build_index();

@@ -390,6 +390,25 @@ std::vector<std::pair<double, double>> TrajectoryGenerator::straight_sections_s(
   return out;
 }
 
+double TrajectoryGenerator::road_height_m(double s) const {
+  Jet u;
+  for (const auto& hl : opt_.hills) u = u + ramp_jet(s, hl.s_m, hl.length_m, hl.rise_m, false);
+  return u.d[0];
+}
+
+std::vector<Eigen::Vector3d> TrajectoryGenerator::road_centre_line(double step_m) const {
+  if (!(step_m > 0.0)) throw Error("trajectory: road_centre_line step must be > 0");
+  const int n = std::max(1, static_cast<int>(std::ceil(length_ / step_m - 1e-9)));
+  std::vector<Eigen::Vector3d> out;
+  out.reserve(n + 1);
+  for (int k = 0; k <= n; ++k) {
+    const double s = k == n ? length_ : length_ * k / n;
+    const Eigen::Vector2d c = centre(s);
+    out.emplace_back(c.x(), c.y(), road_height_m(s));
+  }
+  return out;
+}
+
 std::vector<double> TrajectoryGenerator::speed_joins_t() const {
   std::vector<double> out;
   for (size_t i = 1; i < speed_.size(); ++i) out.push_back(speed_[i].t0);

@@ -1,21 +1,28 @@
 // Ray-castable urban scene for the simulator (issue 4): axis-aligned boxes (buildings, overpass decks,
-// tunnel walls and roof), vertical cylinders (poles, trees) and a flat ground plane z = ground_z_m.
+// tunnel walls and roof), vertical cylinders (poles, trees) and the ground: a flat plane z = ground_z_m,
+// or, when the scene has one, a terrain height field (include/gilnav/sim/terrain.hpp) in its place.
 //
 // Frame: the route frame "enu0" of include/gilnav/sim/trajectory_generator.hpp (x east, y north, z up,
-// metres, origin = the route origin). The ground is FLAT: the trajectory generator's hills (a few metres)
-// are not followed by the ground, so on a hill the vehicle is above the ground by the hill height.
+// metres, origin = the route origin). generate_scene given the road's height profile builds a terrain
+// that follows the route's hills (the road surface stays ground_z_m below the vehicle reference point)
+// and stands every object on it; without a profile (or on a route without hills) the ground is flat.
 //
 // Acceleration: a uniform 2D grid over x/y (cell size grid_cell_m); each cell lists the objects whose
 // x/y footprint overlaps it; a ray walks the cells in order (Amanatides-Woo DDA) and stops as soon as the
-// best hit lies before the exit of the current cell. The ground is tested separately.
-// A ray whose origin is inside (or on the surface of) a solid does not hit that solid.
+// best hit lies before the exit of the current cell. The ground is tested separately, first (its hit
+// bounds the walk).
+// A ray whose origin is inside (or on the surface of) a solid does not hit that solid; the ground is the
+// solid below its surface.
 #pragma once
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
+
+#include "gilnav/sim/terrain.hpp"
 
 namespace gilnav {
 
@@ -54,6 +61,9 @@ class Scene {
   int add_box(const SceneBox& b);  // throws Error for an empty/inverted box
   int add_cylinder(const SceneCylinder& c);
   void build_index();
+  // The ground becomes this terrain instead of the plane z = ground_z_m (ground_z_m() stays the
+  // reference the terrain was built from).
+  void set_terrain(Terrain t);
 
   // First hit along origin + t dir, 1e-9 m < t <= max_range_m (dir need not be unit; it is normalised).
   std::optional<Hit> cast(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double max_range_m) const;
@@ -73,17 +83,23 @@ class Scene {
   };
   std::optional<Reflection> reflection(const Eigen::Vector3d& receiver, const Eigen::Vector3d& sat_dir,
                                        double max_distance_m = 300.0) const;
-  // Distance from p to the nearest surface (ground, box faces, cylinder sides/top) [m].
+  // Distance from p to the nearest surface (ground, box faces, cylinder sides/top) [m] (to the terrain:
+  // Terrain::distance).
   double distance_to_surface(const Eigen::Vector3d& p) const;
 
   double ground_z_m() const { return ground_z_; }
+  // Ground height under (x, y): the terrain's, or ground_z_m on the flat plane.
+  double ground_height_m(double x, double y) const { return terrain_ ? terrain_->height(x, y) : ground_z_; }
+  const Terrain* terrain() const { return terrain_.get(); }
   const std::vector<SceneBox>& boxes() const { return boxes_; }
   const std::vector<SceneCylinder>& cylinders() const { return cylinders_; }
   bool indexed() const { return indexed_; }
 
  private:
   bool hit_object(int id, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_max, Hit& h) const;
+  bool hit_ground(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_max, bool brute_force, Hit& h) const;
   double ground_z_, cell_;
+  std::shared_ptr<const Terrain> terrain_;  // null: the flat plane (shared: a Scene copies cheaply)
   std::vector<SceneBox> boxes_;
   std::vector<SceneCylinder> cylinders_;
   bool indexed_ = false;
@@ -117,6 +133,9 @@ struct SceneOptions {
   bool overpass = false;
   double overpass_s_m = 0.0, overpass_width_m = 12.0, overpass_clearance_m = 6.0, overpass_deck_m = 1.5;
   double grid_cell_m = 10.0;
+  // Terrain (only with a road profile, see generate_scene): cell of the height field, its margin around
+  // the route, and how far below the lowest ground under its footprint an object's bottom goes.
+  double terrain_cell_m = 2.0, terrain_margin_m = 150.0, terrain_footing_m = 0.05;
 };
 
 // Throws Error naming the first bad parameter (e.g. "SceneOptions.street_width_m must be > 0").
@@ -126,7 +145,19 @@ void validate(const SceneOptions& opt);
 // footprints that would intrude into the street anywhere are dropped), poles/trees, tunnel, overpass.
 // Deterministic for a seed on any platform: std::mt19937_64 (fully specified by the standard) with an
 // explicit mapping u = (x >> 11) * 2^-53 to [0, 1), no std:: distributions. Tunnel walls/roof on a
-// diagonal leg are axis-aligned boxes over <= 2 m pieces (a staircase).
+// diagonal leg are axis-aligned boxes over <= 2 m pieces (a staircase); on a terrain an axis-aligned leg
+// is cut into pieces wherever the road height has changed by 5 cm (a staircase of <= 5 cm steps).
 Scene generate_scene(const std::vector<Eigen::Vector2d>& route_en_m, const SceneOptions& opt);
+// The same city on a terrain that follows the road: road_centre_enu_m is the centre line (E, N) with the
+// road height u (route frame z of the vehicle reference point, 0 at the start) at increasing arc length,
+// e.g. TrajectoryGenerator::road_centre_line(). The ground is road_following_terrain(road_centre_enu_m,
+// ground_z_m, terrain_cell_m, terrain_margin_m): ground_z_m + u at the nearest centre-line point.
+// Every object stands on it: its bottom at the lowest ground under its footprint minus
+// terrain_footing_m, its height (building, pole, tree, tunnel, overpass clearance) measured from the
+// ground at its centre (tunnel pieces: at the centre line). The random draws are those of the flat
+// city, so the same seed gives the same buildings, only standing on the terrain. An empty profile, or
+// one without height changes (|u| <= 1e-9 everywhere), gives the flat scene of the first overload.
+Scene generate_scene(const std::vector<Eigen::Vector2d>& route_en_m, const SceneOptions& opt,
+                     const std::vector<Eigen::Vector3d>& road_centre_enu_m);
 
 }  // namespace gilnav

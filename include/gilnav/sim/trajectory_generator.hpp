@@ -108,6 +108,13 @@ class TrajectoryGenerator {
   std::vector<double> speed_joins_t() const;
   // Straight sections of the centre line (zero curvature) as [s0, s1] arc-length intervals, in order.
   std::vector<std::pair<double, double>> straight_sections_s() const;
+  // The road: centre line (E, N) at arc length s (s in [0, route_length_m()]; outside, the end pieces
+  // continue), the hill profile u(s) (route frame z of the reference point; lane changes move the vehicle
+  // sideways, never up), and both sampled every step_m from s = 0 to the route length inclusive as
+  // (E, N, u), the road profile generate_scene builds its terrain from.
+  Eigen::Vector2d centre_en_m(double s) const { return centre(s); }
+  double road_height_m(double s) const;
+  std::vector<Eigen::Vector3d> road_centre_line(double step_m = 1.0) const;
 
   // Truth table at rate_hz from t_begin to t_end inclusive (defaults: the whole drive), with ECEF
   // position, velocity and roll/pitch/heading (local NED), for write_trajectory_csv.
