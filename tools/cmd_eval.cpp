@@ -4,6 +4,7 @@
 #include <fstream>
 
 #include "commands.hpp"
+#include "time_arg.hpp"
 #include "gilnav/core/config.hpp"
 #include "gilnav/core/error.hpp"
 #include "gilnav/eval/evaluation.hpp"
@@ -30,26 +31,6 @@ Eigen::Vector3d parse_xyz(const std::string& s) {
   return p;
 }
 
-// "TOW" (in the week nearest to the reference data) or "WEEK:TOW".
-GpsTime parse_time(const std::string& s, const std::string& flag, const GpsTime& ref) {
-  const size_t colon = s.find(':');
-  double tow = 0.0;
-  if (colon != std::string::npos) {
-    int week = 0;
-    if (!parse_int(std::string_view(s).substr(0, colon), week) || !parse_number(std::string_view(s).substr(colon + 1), tow))
-      throw Error(flag + ": expected TOW or WEEK:TOW, got '" + s + "'");
-    return GpsTime::from_week_tow(week, tow);
-  }
-  if (!parse_number(s, tow) || tow < 0.0 || tow >= kSecondsPerWeek) throw Error(flag + ": expected a time of week in [0, 604800), got '" + s + "'");
-  GpsTime best;
-  double best_d = 1e300;
-  for (int w = ref.week() - 1; w <= ref.week() + 1; ++w) {
-    const GpsTime c = GpsTime::from_week_tow(w, tow);
-    if (std::abs(c - ref) < best_d) best_d = std::abs(c - ref), best = c;
-  }
-  return best;
-}
-
 int run_eval(const EvalArgs& a) {
   Config cfg = a.config.empty() ? Config() : Config::from_file(a.config);
   for (const auto& s : a.sets) cfg.set_override(s);
@@ -68,8 +49,8 @@ int run_eval(const EvalArgs& a) {
     truth.name = a.truth;
   }
   const GpsTime ref = truth.trajectory ? truth.trajectory->epochs.front().t : est.epochs.front().t;
-  if (!a.from.empty()) opt.from = parse_time(a.from, "--from", ref);
-  if (!a.to.empty()) opt.to = parse_time(a.to, "--to", ref);
+  if (!a.from.empty()) opt.from = parse_time_arg(a.from, "--from", ref);
+  if (!a.to.empty()) opt.to = parse_time_arg(a.to, "--to", ref);
 
   const EvalResult r = evaluate(truth, est, opt);
   if (!a.errors_out.empty()) write_eval_errors_csv(a.errors_out, r);

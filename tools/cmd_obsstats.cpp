@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "commands.hpp"
+#include "time_arg.hpp"
 #include "gilnav/core/error.hpp"
 #include "gilnav/eval/observation_statistics.hpp"
 #include "gilnav/io/rinex_obs.hpp"
@@ -17,27 +18,6 @@ struct ObsStatsArgs {
   std::string obs, systems, from, to;
   bool all_bands = false, json = false;
 };
-
-// "TOW" (in the GPS week nearest to ref) or "WEEK:TOW".
-GpsTime parse_time(const std::string& s, const std::string& flag, const GpsTime& ref) {
-  const size_t colon = s.find(':');
-  double tow = 0.0;
-  if (colon != std::string::npos) {
-    int week = 0;
-    if (!parse_int(std::string_view(s).substr(0, colon), week) || !parse_number(std::string_view(s).substr(colon + 1), tow))
-      throw Error(flag + ": expected TOW or WEEK:TOW, got '" + s + "'");
-    return GpsTime::from_week_tow(week, tow);
-  }
-  if (!parse_number(s, tow) || tow < 0.0 || tow >= kSecondsPerWeek)
-    throw Error(flag + ": expected a time of week in [0, 604800), got '" + s + "'");
-  GpsTime best;
-  double best_d = 1e300;
-  for (int w = ref.week() - 1; w <= ref.week() + 1; ++w) {
-    const GpsTime c = GpsTime::from_week_tow(w, tow);
-    if (std::abs(c - ref) < best_d) best_d = std::abs(c - ref), best = c;
-  }
-  return best;
-}
 
 // Reference for a bare TOW: TIME OF FIRST OBS, else the first epoch of the file.
 GpsTime reference_time(const std::string& path) {
@@ -53,8 +33,8 @@ int run_obsstats(const ObsStatsArgs& a) {
   opt.bands = a.all_bands ? ObsStatsBands::All : ObsStatsBands::Primary;
   if (!a.from.empty() || !a.to.empty()) {
     const GpsTime ref = reference_time(a.obs);
-    if (!a.from.empty()) opt.from = parse_time(a.from, "--from", ref);
-    if (!a.to.empty()) opt.to = parse_time(a.to, "--to", ref);
+    if (!a.from.empty()) opt.from = parse_time_arg(a.from, "--from", ref);
+    if (!a.to.empty()) opt.to = parse_time_arg(a.to, "--to", ref);
   }
   const ObservationStatistics s = observation_statistics(a.obs, opt);
   if (a.json)
