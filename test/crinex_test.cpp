@@ -11,9 +11,12 @@
 #include <sys/stat.h>
 
 #include "gilnav/io/rinex_obs.hpp"
+#include "test_util.hpp"
 
 namespace gilnav {
 namespace {
+
+using test::sat;
 
 std::string fixture(const std::string& name) { return std::string(GILNAV_SOURCE_DIR) + "/test/data/rinex/" + name; }
 const std::string kEsbcDir = std::string(GILNAV_SHARED_DATA) + "/esbc-2020-177";
@@ -24,8 +27,6 @@ bool exists(const std::string& p) {
   struct stat st {};
   return ::stat(p.c_str(), &st) == 0;
 }
-
-SatId sat(const char* s) { return *SatId::parse(s); }
 
 std::string join(const std::vector<std::string>& w) {
   std::string s;

@@ -7,24 +7,15 @@
 
 #include "gilnav/core/error.hpp"
 #include "gilnav/io/rinex_obs.hpp"
+#include "test_util.hpp"
 
 namespace gilnav {
 namespace {
 
+using test::gpst;
+using test::sat;
+
 std::string fixture(const std::string& name) { return std::string(GILNAV_SOURCE_DIR) + "/test/data/rinex/" + name; }
-
-SatId sat(const char* s) { return *SatId::parse(s); }
-
-GpsTime gpst(int y, int mo, int d, int h, int mi, double s) {
-  CalendarTime c;
-  c.year = y;
-  c.month = mo;
-  c.day = d;
-  c.hour = h;
-  c.minute = mi;
-  c.second = s;
-  return gpst_from_calendar(c);
-}
 
 bool any_warning_contains(const std::vector<std::string>& w, const std::string& a, const std::string& b = "") {
   return std::any_of(w.begin(), w.end(), [&](const std::string& s) {

@@ -21,20 +21,10 @@
 namespace gilnav {
 namespace {
 
+using test::gpst;
+using test::sat;
+
 namespace fs = std::filesystem;
-
-SatId sat(const char* s) { return *SatId::parse(s); }
-
-GpsTime gpst(int y, int mo, int d, int h, int mi, double s) {
-  CalendarTime c;
-  c.year = y;
-  c.month = mo;
-  c.day = d;
-  c.hour = h;
-  c.minute = mi;
-  c.second = s;
-  return gpst_from_calendar(c);
-}
 
 struct Sig {
   const char* code;

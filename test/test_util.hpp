@@ -9,6 +9,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "gilnav/core/satellite.hpp"
+#include "gilnav/core/time.hpp"
+
 namespace gilnav::test {
 
 inline std::filesystem::path temp_dir(const std::string& name) {
@@ -44,6 +47,12 @@ inline RunResult run(const std::string& cmd) {
   r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
   return r;
 }
+
+// GPST of a calendar date and time (GPST calendar), and a satellite from its RINEX name ("G05").
+inline GpsTime gpst(int y, int mo, int d, int h, int mi, double s) {
+  return gpst_from_calendar(CalendarTime{y, mo, d, h, mi, s});
+}
+inline SatId sat(const char* s) { return *SatId::parse(s); }
 
 inline std::string shared_data(const std::string& rel) { return std::string(GILNAV_SHARED_DATA) + "/" + rel; }
 
