@@ -155,6 +155,45 @@ struct RinexObsReader::Impl {
     for (int s = 0; s < kNumGnssSystems; ++s) header.scale_factors[s].resize(header.obs_types[s].size(), 1.0);
   }
 
+  // The f.num special records of an event epoch (flags 2-5). RINEX 3: a '>' line ends them early.
+  void read_event(ObsEpoch& ep, const EpochFields& f, bool date_ok, int epoch_line, bool stop_at_marker) {
+    for (int i = 0; i < f.num; ++i) {
+      if (!get(line)) {
+        warn(epoch_line, "file ends inside the special records of this event");
+        break;
+      }
+      if (stop_at_marker && !line.empty() && line[0] == '>') {
+        in.unget(line);
+        warn(epoch_line, "event record announces " + std::to_string(f.num) + " special records, " +
+                             std::to_string(i) + " found");
+        break;
+      }
+      ep.special_records.push_back(line);
+    }
+    finish_event(ep, f, date_ok);
+  }
+
+  // Time and receiver clock of a data epoch; false (with a warning) when its date is invalid, so that its
+  // satellite records are skipped. date_text: the epoch's date columns, for the message.
+  bool start_data_epoch(ObsEpoch& ep, const EpochFields& f, bool date_ok, int epoch_line, const std::string& date_text,
+                        size_t clock_col, int clock_width, bool warn_bad_clock) {
+    const bool keep = date_ok && epoch_to_gpst(f.year, f.month, f.day, f.hour, f.minute, f.isec, f.frac,
+                                               header.time_system, ep.time);
+    if (!keep)
+      warn(epoch_line, "corrupted epoch record (invalid date/time '" + date_text + "'); its " +
+                           std::to_string(f.num) + " satellite records are skipped");
+    int64_t m = 0;
+    int dec = 0;
+    const int cs = parse_fixed(line.data() + clock_col, clock_width, m, dec);
+    if (cs == 1) {
+      ep.has_rx_clock = true;
+      ep.rx_clock_offset_s = fixed_value(m, dec);
+    } else if (cs < 0 && warn_bad_clock) {
+      warn(epoch_line, "malformed receiver clock offset ignored");
+    }
+    return keep;
+  }
+
   bool next_v3(ObsEpoch& ep);
   bool next_v2(ObsEpoch& ep);
 };
@@ -183,36 +222,10 @@ bool RinexObsReader::Impl::next_v3(ObsEpoch& ep) {
     ep.flag = f.flag;
     ep.line = epoch_line;
     if (f.flag >= 2 && f.flag <= 5) {
-      for (int i = 0; i < f.num; ++i) {
-        if (!get(line)) {
-          warn(epoch_line, "file ends inside the special records of this event");
-          break;
-        }
-        if (!line.empty() && line[0] == '>') {
-          in.unget(line);
-          warn(epoch_line, "event record announces " + std::to_string(f.num) + " special records, " +
-                               std::to_string(i) + " found");
-          break;
-        }
-        ep.special_records.push_back(line);
-      }
-      finish_event(ep, f, date_ok);
+      read_event(ep, f, date_ok, epoch_line, true);
       return true;
     }
-    bool keep = date_ok && epoch_to_gpst(f.year, f.month, f.day, f.hour, f.minute, f.isec, f.frac,
-                                         header.time_system, ep.time);
-    if (!keep)
-      warn(epoch_line, "corrupted epoch record (invalid date/time '" + line.substr(2, 27) + "'); its " +
-                           std::to_string(f.num) + " satellite records are skipped");
-    int64_t m = 0;
-    int dec = 0;
-    const int cs = parse_fixed(line.data() + 41, 15, m, dec);
-    if (cs == 1) {
-      ep.has_rx_clock = true;
-      ep.rx_clock_offset_s = fixed_value(m, dec);
-    } else if (cs < 0) {
-      warn(epoch_line, "malformed receiver clock offset ignored");
-    }
+    const bool keep = start_data_epoch(ep, f, date_ok, epoch_line, line.substr(2, 27), 41, 15, true);
     for (int i = 0; i < f.num; ++i) {
       if (!get(line)) {
         if (keep) warn(epoch_line, "file ends inside this epoch record: " + std::to_string(i) + " of " +
@@ -271,28 +284,10 @@ bool RinexObsReader::Impl::next_v2(ObsEpoch& ep) {
     ep.flag = f.flag;
     ep.line = epoch_line;
     if (f.flag >= 2 && f.flag <= 5) {
-      for (int i = 0; i < f.num; ++i) {
-        if (!get(line)) {
-          warn(epoch_line, "file ends inside the special records of this event");
-          break;
-        }
-        ep.special_records.push_back(line);
-      }
-      finish_event(ep, f, date_ok);
+      read_event(ep, f, date_ok, epoch_line, false);
       return true;
     }
-    bool keep = date_ok && epoch_to_gpst(f.year, f.month, f.day, f.hour, f.minute, f.isec, f.frac,
-                                         header.time_system, ep.time);
-    if (!keep)
-      warn(epoch_line, "corrupted epoch record (invalid date/time '" + line.substr(1, 25) + "'); its " +
-                           std::to_string(f.num) + " satellite records are skipped");
-    int64_t m = 0;
-    int dec = 0;
-    const int cs = parse_fixed(line.data() + 68, 12, m, dec);
-    if (cs == 1) {
-      ep.has_rx_clock = true;
-      ep.rx_clock_offset_s = fixed_value(m, dec);
-    }
+    bool keep = start_data_epoch(ep, f, date_ok, epoch_line, line.substr(1, 25), 68, 12, false);
     // Satellite list: 12 per line from column 33, continuation lines as needed.
     sats.clear();
     bool list_ok = true;
