@@ -16,25 +16,22 @@
 #include "gilnav/gnss/sun_moon.hpp"
 #include "gilnav/gnss/signals.hpp"
 #include "gilnav/gnss/troposphere.hpp"
+#include "sim_random.hpp"
 
 namespace gilnav {
 namespace {
 
+using sim_random::gauss;
+using sim_random::mix64;
+using sim_random::u01;
+
 // Observations are quantised as RINEX F14.3 holds them, so a written file reads back identically.
 double q3(double x) { return std::round(x * 1000.0) / 1000.0; }
 
-// Counter-based random numbers: SplitMix64 finaliser over (seed, satellite, epoch, purpose).
-uint64_t mix64(uint64_t z) {
-  z += 0x9e3779b97f4a7c15ULL;
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
+// Counter-based random numbers: SplitMix64 over (seed, satellite, epoch, purpose).
 uint64_t draw_key(uint64_t seed, uint64_t sat, uint64_t epoch, uint64_t purpose) {
   return mix64(mix64(mix64(mix64(seed) ^ sat) ^ epoch) ^ purpose);
 }
-double u01(uint64_t h) { return (static_cast<double>(h >> 11) + 0.5) * 0x1.0p-53; }  // (0, 1)
-double gauss(uint64_t h) { return std::sqrt(-2.0 * std::log(u01(h))) * std::cos(2.0 * kPi * u01(mix64(h))); }
 
 // Purposes of the draws (per satellite and epoch).
 enum Purpose : uint64_t { kNoise = 1, kAmbiguity = 10, kFading = 20, kDiffuse = 30, kSlip = 40, kClock = 50 };

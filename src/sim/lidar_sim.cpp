@@ -7,18 +7,16 @@
 #include <random>
 
 #include "gilnav/core/error.hpp"
+#include "sim_random.hpp"
 
 namespace gilnav {
 namespace {
 
+using sim_random::gaussian;
+
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 
-double uniform01(std::mt19937_64& g) { return static_cast<double>(g() >> 11) * 0x1.0p-53; }
-double gaussian(std::mt19937_64& g) {  // Box-Muller, one value per pair of draws
-  const double u1 = 1.0 - uniform01(g), u2 = uniform01(g);
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * kPi * u2);
-}
 
 double reflectivity(SurfaceKind k) {
   switch (k) {

@@ -9,20 +9,15 @@
 #include "gilnav/core/error.hpp"
 #include "gilnav/core/rotation.hpp"
 #include "gilnav/core/satellite.hpp"
+#include "sim_random.hpp"
 
 namespace gilnav {
 namespace {
 
-std::uint64_t splitmix64(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ULL;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
-  return x ^ (x >> 31);
-}
+using sim_random::uniform;
+using sim_random::uniform01;
 
-// Uniform [0, 1) from a 64-bit draw, fully specified (no std:: distributions).
-double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
-double uniform(std::mt19937_64& rng, double a, double b) { return a + (b - a) * uniform01(rng); }
+
 
 [[noreturn]] void bad(const Config& cfg, const std::string& key, const std::string& what) {
   throw ConfigError(cfg.origin(), key, what);
@@ -258,7 +253,7 @@ void decorate_route(Scenario& s, std::uint64_t seed) {
 std::uint64_t derive_seed(std::uint64_t master, const std::string& part) {
   std::uint64_t h = 1469598103934665603ULL;  // FNV-1a of the part name
   for (unsigned char ch : part) h = (h ^ ch) * 1099511628211ULL;
-  return splitmix64(master ^ splitmix64(h));
+  return sim_random::mix64(master ^ sim_random::mix64(h));
 }
 
 std::vector<Eigen::Vector2d> grid_walk_waypoints(const RouteOptions& opt, double min_length_m, std::uint64_t seed) {

@@ -11,13 +11,14 @@
 
 #include "gilnav/core/error.hpp"
 #include "gilnav/sim/scene.hpp"
+#include "sim_random.hpp"
 
 namespace gilnav {
 namespace {
 
-// Uniform [0, 1) from the 53 high bits: identical on every standard library.
-double uniform01(std::mt19937_64& g) { return static_cast<double>(g() >> 11) * 0x1.0p-53; }
-double uniform(std::mt19937_64& g, double a, double b) { return a + (b - a) * uniform01(g); }
+using sim_random::uniform;
+using sim_random::uniform01;
+
 
 struct Polyline {
   std::vector<Eigen::Vector2d> p;
