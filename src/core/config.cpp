@@ -277,6 +277,13 @@ void Config::get(const std::string& key, std::vector<double>& out) {
   record(key, s + "]");
 }
 
+void Config::get(const std::string& key, Eigen::Vector3d& out) {
+  std::vector<double> v{out.x(), out.y(), out.z()};
+  get(key, v);
+  if (v.size() != 3) fail(key, find(key), "expected [x, y, z], got " + std::to_string(v.size()) + " numbers");
+  out = Eigen::Vector3d(v[0], v[1], v[2]);
+}
+
 std::vector<std::string> Config::unused_keys() const {
   std::vector<std::string> r;
   for (const auto& kv : values_)

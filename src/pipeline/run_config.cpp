@@ -39,10 +39,7 @@ void RunOptions::load(Config& cfg) {
 }
 
 void ExtrinsicsOptions::load(Config& cfg) {
-  std::vector<double> v{p_b_antenna_m.x(), p_b_antenna_m.y(), p_b_antenna_m.z()};
-  cfg.get("extrinsics.p_b_antenna_m", v);
-  if (v.size() != 3) throw ConfigError(cfg.origin(), "extrinsics.p_b_antenna_m", "expected [x, y, z] in metres");
-  p_b_antenna_m = Eigen::Vector3d(v[0], v[1], v[2]);
+  cfg.get("extrinsics.p_b_antenna_m", p_b_antenna_m);
 }
 
 RunConfig RunConfig::load(Config& cfg) {

@@ -23,14 +23,6 @@ using sim_random::uniform01;
   throw ConfigError(cfg.origin(), key, what);
 }
 
-Eigen::Vector3d get_vec3(Config& cfg, const std::string& key, const Eigen::Vector3d& def) {
-  std::vector<double> v{def.x(), def.y(), def.z()};
-  cfg.get(key, v);
-  if (v.size() != 3) bad(cfg, key, "expected 3 numbers [x, y, z], got " + std::to_string(v.size()));
-  for (double x : v)
-    if (!std::isfinite(x)) bad(cfg, key, "must be finite");
-  return {v[0], v[1], v[2]};
-}
 
 void load_route(Config& cfg, Scenario& s) {
   RouteOptions& r = s.route;
@@ -118,9 +110,11 @@ void load_lidar(Config& cfg, Scenario& s) {
   cfg.get("lidar.min_range_m", o.model.min_range_m, 0.0);
   cfg.get_positive("lidar.max_range_m", o.model.max_range_m);
   if (o.model.max_range_m <= o.model.min_range_m) bad(cfg, "lidar.max_range_m", "must be > lidar.min_range_m");
-  o.p_b_l = get_vec3(cfg, "lidar.p_b_l_m", o.p_b_l);
+  cfg.get("lidar.p_b_l_m", o.p_b_l);
   // Mounting rotation on top of the upright mount (LiDAR x forward, z up on the FRD body).
-  const Eigen::Vector3d rpy = get_vec3(cfg, "lidar.rpy_b_l_deg", Eigen::Vector3d::Zero()) * (M_PI / 180.0);
+  Eigen::Vector3d rpy_deg = Eigen::Vector3d::Zero();
+  cfg.get("lidar.rpy_b_l_deg", rpy_deg);
+  const Eigen::Vector3d rpy = rpy_deg * (M_PI / 180.0);
   o.R_b_l = R_n_b_from_euler(Euler{rpy.x(), rpy.y(), rpy.z()}) * Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal();
   cfg.get("lidar.motion_distortion", o.motion_distortion);
   try {
@@ -163,9 +157,9 @@ void load_gnss(Config& cfg, Scenario& s) {
   cfg.get("gnss.satellite_antenna_offsets", g.satellite_antenna_offsets);
   cfg.get("gnss.rel_humidity", g.rel_humidity, 0.0, 1.0);
   cfg.get("gnss.scene_visibility", s.scene_visibility);
-  s.p_b_antenna_m = get_vec3(cfg, "gnss.p_b_antenna_m", s.p_b_antenna_m);
+  cfg.get("gnss.p_b_antenna_m", s.p_b_antenna_m);
   cfg.get("gnss.base", s.base_station);
-  s.base_offset_enu_m = get_vec3(cfg, "gnss.base_offset_enu_m", s.base_offset_enu_m);
+  cfg.get("gnss.base_offset_enu_m", s.base_offset_enu_m);
   // Receiver tracking (urban realism; all off by default).
   cfg.get("gnss.cn0_fading_sigma_db", g.cn0_fading_sigma_db, 0.0);
   cfg.get_positive("gnss.cn0_fading_tau_s", g.cn0_fading_tau_s);

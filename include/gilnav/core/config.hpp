@@ -7,6 +7,7 @@
 // test can build a Config from a string.
 #pragma once
 
+#include <Eigen/Core>
 #include <map>
 #include <optional>
 #include <string>
@@ -42,6 +43,8 @@ class Config {
   void get(const std::string& key, std::string& out, const std::vector<std::string>& allowed = {});
   void get(const std::string& key, std::vector<std::string>& out);
   void get(const std::string& key, std::vector<double>& out);
+  // A 3-vector given as [x, y, z] (lever arms, offsets); any other length is an error naming the key.
+  void get(const std::string& key, Eigen::Vector3d& out);
   // A value that must be strictly positive (standard deviations, rates, intervals).
   void get_positive(const std::string& key, double& out);
 
