@@ -114,6 +114,7 @@ TEST(SimDataset, BadInputNamesTheKey) {
       {"--set lidar.rotation_hz=0", "lidar.rotation_hz"},
       {"--set gnss.systems=[G,R]", "gnss.systems"},
       {"--set route.turn_probability=1.5", "route.turn_probability"},
+      {"--set scene.building_length_max_m=5", "scene.building_length_max_m"},  // cross-field, from validate()
   };
   for (const auto& [set, key] : cases) {
     const auto r = sim(base + set);

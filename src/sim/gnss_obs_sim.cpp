@@ -76,7 +76,7 @@ struct SatState {
 };
 
 void require(bool ok, const char* name, const char* what) {
-  if (!ok) throw Error(std::string("gnss_obs_sim.") + name + " must be " + what);
+  if (!ok) throw OptionError(name, std::string("gnss_obs_sim.") + name + " must be " + what);
 }
 
 }  // namespace

@@ -14,7 +14,7 @@ namespace gilnav {
 namespace {
 
 void require(bool ok, const char* name, const char* what) {
-  if (!ok) throw Error(std::string("gnss_visibility.") + name + " must be " + what);
+  if (!ok) throw OptionError(name, std::string("gnss_visibility.") + name + " must be " + what);
 }
 
 }  // namespace

@@ -56,7 +56,7 @@ LidarModel hdl32e_model() {
 
 void validate(const LidarOptions& o) {
   auto req = [](bool ok, const std::string& name, const std::string& rule) {
-    if (!ok) throw Error("LidarOptions." + name + " " + rule);
+    if (!ok) throw OptionError(name, "LidarOptions." + name + " " + rule);
   };
   req(!o.model.elevation_deg.empty(), "model.elevation_deg", "must list at least one laser");
   for (size_t i = 0; i < o.model.elevation_deg.size(); ++i) {

@@ -88,13 +88,8 @@ void load_scene(Config& cfg, Scenario& s) {
   cfg.get_positive("scene.grid_cell_m", o.grid_cell_m);
   try {
     validate(o);
-  } catch (const Error& e) {
-    // validate() names the SceneOptions field; the key is scene.<field>.
-    const std::string what = e.what();
-    const auto dot = what.find('.');
-    const auto sp = what.find(' ', dot == std::string::npos ? 0 : dot);
-    const std::string field = dot == std::string::npos ? "scene" : what.substr(dot + 1, sp - dot - 1);
-    bad(cfg, "scene." + field, what);
+  } catch (const OptionError& e) {
+    bad(cfg, "scene." + e.field(), e.what());
   }
 }
 
@@ -119,8 +114,10 @@ void load_lidar(Config& cfg, Scenario& s) {
   cfg.get("lidar.motion_distortion", o.motion_distortion);
   try {
     validate(o);
-  } catch (const Error& e) {
-    bad(cfg, "lidar", e.what());
+  } catch (const OptionError& e) {
+    // LidarOptions fields: model.<x> and <x> are both the key lidar.<x>.
+    const std::string f = e.field().rfind("model.", 0) == 0 ? e.field().substr(6) : e.field();
+    bad(cfg, "lidar." + f, e.what());
   }
 }
 
@@ -175,8 +172,8 @@ void load_gnss(Config& cfg, Scenario& s) {
   cfg.get("gnss.slip_on_path_switch", g.slip_on_path_switch);
   try {
     validate(g);
-  } catch (const Error& e) {
-    bad(cfg, "gnss", e.what());
+  } catch (const OptionError& e) {  // the fields are named as their gnss.* keys
+    bad(cfg, "gnss." + e.field(), e.what());
   }
   // Scene visibility: NLOS and multipath.
   GnssVisibilityOptions& v = s.visibility;
@@ -191,8 +188,8 @@ void load_gnss(Config& cfg, Scenario& s) {
   v.gps_l5 = g.gps_l5;
   try {
     validate(v);
-  } catch (const Error& e) {
-    bad(cfg, "gnss", e.what());
+  } catch (const OptionError& e) {  // the fields are named as their gnss.* keys
+    bad(cfg, "gnss." + e.field(), e.what());
   }
 }
 

@@ -88,7 +88,7 @@ void oriented_aabb(const Eigen::Vector2d& c, const Eigen::Vector2d& t, double a,
 }
 
 void require(bool ok, const char* name, const char* rule) {
-  if (!ok) throw Error(std::string("SceneOptions.") + name + " " + rule);
+  if (!ok) throw OptionError(name, std::string("SceneOptions.") + name + " " + rule);
 }
 
 }  // namespace

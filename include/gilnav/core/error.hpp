@@ -39,4 +39,15 @@ class ConfigError : public Error {
   std::string key_;
 };
 
+// An option struct's value is impossible (validate() of an options struct): names the field, so a
+// caller that loaded it from a configuration can name the key.
+class OptionError : public Error {
+ public:
+  OptionError(const std::string& field, const std::string& what) : Error(what), field_(field) {}
+  const std::string& field() const { return field_; }
+
+ private:
+  std::string field_;
+};
+
 }  // namespace gilnav
