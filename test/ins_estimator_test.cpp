@@ -147,7 +147,8 @@ TEST(InsEstimator, LooselyCoupledFollowsFixesBetweenImuSamples) {
   // nearest sample instead of their own time they would be 2-3 cm off at 10 m/s.
   run(est, dr, fixes(dr, 0.2, 0.0025, 0.003, 1));
   ASSERT_TRUE(est.aligned());
-  EXPECT_GT(sink.n, 17000);
+  // IMU-rate solutions once the heading is known (until then the fixes themselves: 16434 in all).
+  EXPECT_GT(sink.n, 16300);
   EXPECT_EQ(sink.bad_p, 0);
   EXPECT_EQ(sink.nan, 0);
   const double rms = std::sqrt(sink.sum2 / sink.scored);

@@ -291,6 +291,7 @@ void InsEstimator::apply_fix(const PositionFix& fix) {
     // Moving with an unknown heading: an update would bend tilt and biases to explain the drift of a
     // wrong heading; wait for the course.
     record_skip("position", "heading not yet known (moving)");
+    publish_gnss_fix(fix.p_ecef, fix.cov_ecef, fix.has_velocity ? std::optional<Eigen::Vector3d>(fix.v_ecef) : std::nullopt, fix.num_sats);
     return;
   }
   double nis = 0.0;
@@ -319,15 +320,20 @@ void InsEstimator::apply_fix(const PositionFix& fix) {
 }
 
 void InsEstimator::apply_gnss(const ObsEpoch& ep) {
+  {
+    const Eigen::Vector3d p_ant_prior = nav_.p_ecef + nav_.R_e_b * opt_.p_b_antenna_m;
+    spp_sol_ = spp_->solve(ep, &p_ant_prior);
+  }
+  const SppSolution* spp = spp_sol_.valid ? &spp_sol_ : nullptr;
+  if (heading_unknown_ && spp) {
+    const auto dv = solve_doppler_velocity(ep, *gnss_.broadcast, opt_.signals, spp->p_ecef, opt_.spp.systems, opt_.doppler);
+    if (dv) heading_from_velocity(dv->v_ecef, std::sqrt(std::max(dv->cov_v_ecef.trace() / 3.0, 1e-6)), spp->p_ecef, spp->cov_ecef, true);
+    if (heading_unknown_ && !at_rest_)
+      publish_gnss_fix(spp->p_ecef, spp->cov_ecef, dv ? std::optional<Eigen::Vector3d>(dv->v_ecef) : std::nullopt, spp->num_used);
+  }
+  // The antenna point after a heading reset (which turns the attitude and moves the position).
   const Eigen::Vector3d l_e = nav_.R_e_b * opt_.p_b_antenna_m;
   const Eigen::Vector3d p_ant = nav_.p_ecef + l_e;
-  spp_sol_ = spp_->solve(ep, &p_ant);
-  const SppSolution* spp = spp_sol_.valid ? &spp_sol_ : nullptr;
-  if (heading_unknown_) {
-    const auto dv = solve_doppler_velocity(ep, *gnss_.broadcast, opt_.signals, p_ant, opt_.spp.systems, opt_.doppler);
-    if (dv && spp)
-      heading_from_velocity(dv->v_ecef, std::sqrt(std::max(dv->cov_v_ecef.trace() / 3.0, 1e-6)), spp->p_ecef, spp->cov_ecef, true);
-  }
   if (heading_unknown_ && !at_rest_) {
     record_skip("ppp", "heading not yet known (moving)");
     return;
@@ -388,6 +394,10 @@ void InsEstimator::vehicle_updates(const ImuRecord& raw) {
     rest = (a_e - a_e.dot(up) * up).norm() < opt_.vehicle.zupt_max_accel_m_s2;
   }
   at_rest_ = rest;
+  if (rest && heading_unknown_) {
+    have_rest_anchor_ = true;
+    rest_anchor_p_ = nav_.p_ecef;
+  }
   double nis = 0.0;
   if (rest && opt_.vehicle.zupt) {
     if (t < next_zupt_t_) return;

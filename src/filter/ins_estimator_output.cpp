@@ -82,6 +82,7 @@ void InsEstimator::try_align(const GpsTime& t, const Eigen::Vector3d& p_ant, dou
   aligned_ = true;
   have_prev_ = false;
   have_course_ref_ = false;
+  have_rest_anchor_ = false;
   ppp_started_ = false;
   next_zupt_t_ = next_nhc_t_ = next_zaru_t_ = 0.0;
   lc_rejected_in_a_row_ = 0;
@@ -119,23 +120,54 @@ void InsEstimator::reset_from_gnss(const Eigen::Vector3d& p_ant, const Eigen::Ma
     Phi.block<3, 3>(ins_idx::kAtt, ins_idx::kAtt) = Eigen::Matrix3d::Identity() - d_e * d_e.transpose();
     Q.block<3, 3>(ins_idx::kAtt, ins_idx::kAtt) = heading_sigma * heading_sigma * d_e * d_e.transpose();
   }
-  // Position from the GNSS solution, uncorrelated with the rest; velocity from it, or the INS velocity
-  // (turned with the heading) with the given uncertainty.
-  nav_.p_ecef = p_ant - nav_.R_e_b * opt_.p_b_antenna_m;
-  Phi.block<3, 3>(ins_idx::kPos, ins_idx::kPos).setZero();
-  Q.block<3, 3>(ins_idx::kPos, ins_idx::kPos) = cov_p;
+  // Position: when the vehicle started from rest with the heading unknown, the INS path since the
+  // last rest is right but for its rotation: turn it about the rest point by the heading change (the
+  // position and ambiguities GNSS had estimated at rest stay valid), its uncertainty grown by the
+  // path length times the heading's. Otherwise (a moving start, a reset after rejections) the GNSS
+  // solution's, uncorrelated with the rest.
+  std::string pos_from = "GNSS";
+  if (heading && have_rest_anchor_) {
+    const Eigen::Vector3d d = nav_.p_ecef - rest_anchor_p_;
+    nav_.p_ecef = rest_anchor_p_ + Rz * d;
+    const double s = d.norm() * (std::abs(dpsi) * 0.1 + heading_sigma);  // the turned path's error
+    Q.block<3, 3>(ins_idx::kPos, ins_idx::kPos) = Eigen::Matrix3d::Identity() * s * s;
+    pos_from = "the INS path since rest, turned";
+  } else {
+    nav_.p_ecef = p_ant - nav_.R_e_b * opt_.p_b_antenna_m;
+    Phi.block<3, 3>(ins_idx::kPos, ins_idx::kPos).setZero();
+    Q.block<3, 3>(ins_idx::kPos, ins_idx::kPos) = cov_p;
+  }
+  have_rest_anchor_ = false;
   nav_.v_ecef = v ? *v : Eigen::Vector3d(Rz * nav_.v_ecef);
   Phi.block<3, 3>(ins_idx::kVel, ins_idx::kVel).setZero();
   Q.block<3, 3>(ins_idx::kVel, ins_idx::kVel) = cov_v;
   state_.propagate_block({kBlockIns, 0}, Phi, Q);
   if (heading)
     warn(to_string(nav_.t) + ": heading from the GNSS course: " + std::to_string(*heading * kRadToDeg) + " deg (changed by " +
-         std::to_string(dpsi * kRadToDeg) + " deg, sigma " + std::to_string(heading_sigma * kRadToDeg) + " deg); position" +
-         (v ? " and velocity" : "") + " from GNSS");
+         std::to_string(dpsi * kRadToDeg) + " deg, sigma " + std::to_string(heading_sigma * kRadToDeg) + " deg); position from " +
+         pos_from + (v ? ", velocity from GNSS" : ""));
+}
+
+void InsEstimator::publish_gnss_fix(const Eigen::Vector3d& p_ant, const Eigen::Matrix3d& cov_ecef,
+                                    const std::optional<Eigen::Vector3d>& v_ecef, int num_sats) {
+  if (!p_ant.allFinite() || !cov_ecef.allFinite()) return;
+  TrajectoryEpoch e;
+  e.t = nav_.t;
+  e.p_ecef = p_ant - nav_.R_e_b * opt_.p_b_antenna_m;
+  if (v_ecef && v_ecef->allFinite()) e.v_ecef = *v_ecef;
+  const Eigen::Matrix3d R_n_e = R_ned_at(e.p_ecef);
+  Eigen::Matrix3d R_enu_e;
+  R_enu_e << R_n_e.row(1), R_n_e.row(0), -R_n_e.row(2);
+  e.sd_enu = (R_enu_e * cov_ecef * R_enu_e.transpose()).diagonal().cwiseMax(0.0).cwiseSqrt();
+  e.status = SolutionStatus::Single;
+  e.num_sats = num_sats;
+  ++solutions_;
+  publish(e);
 }
 
 void InsEstimator::output(const ImuRecord& raw) {
   const double t = raw.t.to_double();
+  if (heading_unknown_ && !at_rest_ && opt_.mode != "ins_only") return;  // publish_gnss_fix instead
   if (opt_.filter.output_interval_s > 0.0 && last_output_t_ >= 0.0 && t - last_output_t_ < opt_.filter.output_interval_s - 1e-6) return;
   last_output_t_ = t;
   TrajectoryEpoch e;

@@ -129,6 +129,10 @@ class InsEstimator final : public Estimator {
                        const Eigen::Matrix3d& cov_v, std::optional<double> heading, double heading_sigma);
   void restart(const std::string& why);
   void output(const ImuRecord& raw);
+  // While moving with the heading unknown the INS path is not a solution: the GNSS fix (antenna
+  // point, moved to the IMU with the levelled attitude) is published instead, status Single.
+  void publish_gnss_fix(const Eigen::Vector3d& p_ant, const Eigen::Matrix3d& cov_ecef, const std::optional<Eigen::Vector3d>& v_ecef,
+                        int num_sats);
   void queue(Pending&& p);
 
   InsEstimatorOptions opt_;
@@ -139,6 +143,8 @@ class InsEstimator final : public Estimator {
   bool aligned_ = false;
   bool heading_unknown_ = false;
   bool at_rest_ = false;  // the rest detector's last answer
+  bool have_rest_anchor_ = false;  // last position at rest while the heading was unknown
+  Eigen::Vector3d rest_anchor_p_ = Eigen::Vector3d::Zero();
   bool have_course_ref_ = false;  // a fix to take the course from (position-only fixes, heading unknown)
   GpsTime course_ref_t_;
   Eigen::Vector3d course_ref_p_ = Eigen::Vector3d::Zero();
