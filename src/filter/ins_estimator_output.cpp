@@ -193,6 +193,10 @@ void InsEstimator::output(const ImuRecord& raw) {
   const Eigen::Matrix3d T = R_h_n * R_n_e;
   const Eigen::Matrix3d Pa = P.block<3, 3>(c + ins_idx::kAtt, c + ins_idx::kAtt);
   e.sd_att = (T * Pa * T.transpose()).diagonal().cwiseMax(0.0).cwiseSqrt();
+  if (heading_unknown_) {  // levelled, heading not yet known: no attitude rather than a made-up heading
+    e.attitude.reset();
+    e.sd_att.reset();
+  }
   const bool aided = ever_aided_ && opt_.mode != "ins_only" && nav_.t - last_aided_t_ <= opt_.filter.status_hold_s;
   e.status = aided ? aided_status_ : SolutionStatus::DeadReckoning;
   e.num_sats = aided ? last_num_sats_ : 0;
