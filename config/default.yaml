@@ -111,6 +111,7 @@ ppp:
   clock_sigma_m: 300000
   cn0_ref_dbhz: 45
   cn0_scale_db: 10
+  code_correlation_time_s: 5
   code_sigma_m: 0.3
   eclipse_sigma_factor: 1
   elevation_mask_deg: 10
@@ -126,6 +127,7 @@ ppp:
   kinematic_position_noise_m_per_sqrt_s: 10
   mapping_function: gmf
   max_gap_s: 120
+  phase_correlation_time_s: 5
   phase_sigma_m: 0.003
   receiver_antenna: true
   satellite_antenna: true

@@ -18,6 +18,8 @@ void PppOptions::load(Config& cfg) {
   cfg.get("ppp.weighting", weighting, {"elevation", "elevation_cn0"});
   cfg.get("ppp.cn0_ref_dbhz", cn0_ref_dbhz, 10.0, 70.0);
   cfg.get("ppp.cn0_scale_db", cn0_scale_db, 1.0, 100.0);
+  cfg.get("ppp.code_correlation_time_s", code_correlation_time_s, 0.0, 3600.0);
+  cfg.get("ppp.phase_correlation_time_s", phase_correlation_time_s, 0.0, 3600.0);
   cfg.get("ppp.gate_probability", gate_probability, 0.5, 0.9999999);
   cfg.get_positive("ppp.initial_position_sigma_m", initial_position_sigma_m);
   cfg.get("ppp.kinematic_position_noise_m_per_sqrt_s", kinematic_position_noise_m_per_sqrt_s, 0.0);

@@ -47,7 +47,9 @@ PppObservationBuilder::PppObservationBuilder(const PppObservationOptions& opt, c
       biases_(biases),
       excluded_(kMaxSatIndex, 0),
       slips_(opt.slip),
-      bias_table_(kMaxSatIndex) {
+      bias_table_(kMaxSatIndex),
+      last_accept_t_(kMaxSatIndex),
+      has_last_accept_(kMaxSatIndex, 0) {
   for (int s = 1; s < 100; ++s) {
     if (const auto k = header.glonass_fcn(s)) {
       glonass_fcn_[static_cast<size_t>(s)] = *k;
@@ -119,6 +121,7 @@ void PppObservationBuilder::code_biases_m(const SatId& sat, const ObsCode& c1, c
 
 void PppObservationBuilder::collect(const ObsEpoch& epoch, std::vector<IfObservation>* out) {
   out->clear();
+  epoch_t_ = epoch.time;
   for (const SatObs& so : epoch.sats) {
     const GnssSystem sys = so.sat.system;
     if (!system_used_[static_cast<size_t>(sys)]) continue;
@@ -219,8 +222,23 @@ bool PppObservationBuilder::accept(IfObservation& o, const PppModelOutput& mo, I
     const double cn0 = o.cn0_dbhz > 0.0 ? o.cn0_dbhz : opt_.cn0_ref_dbhz;
     f_cn0 = std::pow(10.0, (opt_.cn0_ref_dbhz - cn0) / opt_.cn0_scale_db);
   }
-  w->var_code = fc * fc * opt_.code_sigma_m * opt_.code_sigma_m * (1.0 + 1.0 / (s * s)) * f_cn0;
-  w->var_phase = fu * fu * fc * fc * opt_.phase_sigma_m * opt_.phase_sigma_m * (1.0 + 1.0 / (s * s)) * f_cn0;
+  // Time-correlation inflation of the variances (see PppObservationOptions).
+  double f_code = 1.0, f_phase = 1.0;
+  const size_t si_idx = static_cast<size_t>(o.sat.index());
+  if (has_last_accept_[si_idx]) {
+    const double dt = epoch_t_ - last_accept_t_[si_idx];
+    const auto inflation = [dt](double tau) {
+      if (!(tau > 0.0) || !(dt > 0.0)) return 1.0;
+      const double rho = std::exp(-dt / tau);
+      return std::min((1.0 + rho) / std::max(1.0 - rho, 1e-12), 1e4);
+    };
+    f_code = inflation(opt_.code_correlation_time_s);
+    f_phase = inflation(opt_.phase_correlation_time_s);
+  }
+  last_accept_t_[si_idx] = epoch_t_;
+  has_last_accept_[si_idx] = 1;
+  w->var_code = fc * fc * opt_.code_sigma_m * opt_.code_sigma_m * (1.0 + 1.0 / (s * s)) * f_cn0 * f_code;
+  w->var_phase = fu * fu * fc * fc * opt_.phase_sigma_m * opt_.phase_sigma_m * (1.0 + 1.0 / (s * s)) * f_cn0 * f_phase;
   // Cycle slips (LLI, geometry-free, Melbourne-Wubbena) with the weighting model's per-frequency noise
   // at this elevation: GF noise floor, MW prior sigma.
   SlipInput& si = o.slip;

@@ -36,6 +36,15 @@ struct PppObservationOptions {
   std::string weighting = "elevation";
   double cn0_ref_dbhz = 45.0;  // C/N0 at which the factor is 1 [dB-Hz]
   double cn0_scale_db = 10.0;  // C/N0 drop that multiplies the variance by 10 [dB]
+  // Time-correlated errors (multipath, NLOS, diffuse scattering) processed as white noise make a
+  // filter overconfident: n epochs of an AR(1) error of correlation rho = exp(-dt / tau) carry the
+  // information of only n (1 - rho) / (1 + rho) independent ones (Petovello et al. 2009, "Consideration
+  // of time-correlated errors in a Kalman filter applicable to GNSS", J. Geodesy 83). The code (phase)
+  // variance of a satellite is multiplied by (1 + rho) / (1 - rho), dt the time since its previous
+  // accepted observation (the first of an arc: 1). 0: white errors, no inflation. Default 5 s: the
+  // diffuse multipath of a moving vehicle; at a 30 s static interval the factor is 1.005.
+  double code_correlation_time_s = 5.0;
+  double phase_correlation_time_s = 5.0;
   bool exclude_eclipsing = false;     // drop satellites in shadow or in a yaw turn (attitude not nominal)
   double eclipse_sigma_factor = 1.0;  // else: inflate their sigmas by this factor
   // Phase sigma factor for satellites without an antenna calibration (e.g. Galileo with a GPS-only
@@ -112,6 +121,9 @@ class PppObservationBuilder {
   std::vector<BiasEntry> bias_table_;  // by SatId::index()
   std::array<int, kReasonCount> counts_{};
   std::array<int, 8> slip_counts_{};
+  GpsTime epoch_t_;                    // of the epoch collect() last read
+  std::vector<GpsTime> last_accept_t_;  // by SatId::index(): the satellite's previous accepted epoch
+  std::vector<char> has_last_accept_;
   std::vector<std::string> warnings_;
   std::map<std::string, bool> warned_;
 };
