@@ -401,3 +401,108 @@ TEST(TrajectoryIo, WritersReportAFullDisk) {
   }
   EXPECT_NE(error_of([&] { write_trajectory_csv((d / "no" / "dir.csv").string(), t); }).find("cannot open"), std::string::npos);
 }
+
+// RTKLIB's "output velocity" columns (llh form, the layout of rtklibexplorer's drive_0708): vn/ve/vu in
+// the local frame go to ECEF, the sigmas to sd_v_enu in E/N/U order; the correlation columns are not kept.
+TEST(TrajectoryIo, RtklibPosVelocityColumnsLlh) {
+  const auto d = temp_dir("pos_vel");
+  const std::string hdr =
+      "%  GPST            latitude(deg) longitude(deg) height(m) Q         ns        sdn(m)    sde(m)    sdu(m)    sdne(m)   "
+      "sdeu(m)   sdun(m)  age(s)     ratio     vn(m/s)   ve(m/s)    vu(m/s)    sdvn      sdve     sdvu       sdvne    sdveu      "
+      "sdvun\n";
+  const std::string p = write_file(
+      d / "v.pos", hdr +
+                       "2025/07/08 19:34:18.499 40.0 -105.0 1600.0 1.0000000 21.0000000 0.01 0.02 0.03 0.001 0.0 0.0 0.0 0.0 "
+                       "3.0 4.0 -0.5 0.05 0.06 0.07 0.01 0.0 0.0\n"
+                       "2025/07/08 19:34:18.749 40.0 -105.0 1600.0 1.0000000 21.0000000 0.01 0.02 0.03 0.001 0.0 0.0 0.0 0.0 "
+                       "0.0 0.0 0.0 0.0 0.0 0.0 0.0 0.0 0.0\n");
+  const Trajectory t = read_trajectory(p);
+  ASSERT_EQ(t.epochs.size(), 2u);
+  EXPECT_EQ(t.epochs[0].status, SolutionStatus::Fix);
+  EXPECT_EQ(t.epochs[0].num_sats, 21);
+  ASSERT_TRUE(t.epochs[0].v_ecef.has_value());
+  const Eigen::Vector3d v_enu = R_enu_ecef(40.0 * kDegToRad, -105.0 * kDegToRad) * *t.epochs[0].v_ecef;
+  EXPECT_NEAR(v_enu.x(), 4.0, 1e-6);   // ve
+  EXPECT_NEAR(v_enu.y(), 3.0, 1e-6);   // vn
+  EXPECT_NEAR(v_enu.z(), -0.5, 1e-6);  // vu
+  ASSERT_TRUE(t.epochs[0].sd_v_enu.has_value());
+  EXPECT_DOUBLE_EQ(t.epochs[0].sd_v_enu->x(), 0.06);  // sdve
+  EXPECT_DOUBLE_EQ(t.epochs[0].sd_v_enu->y(), 0.05);  // sdvn
+  EXPECT_DOUBLE_EQ(t.epochs[0].sd_v_enu->z(), 0.07);
+  EXPECT_DOUBLE_EQ(t.epochs[0].sd_enu->x(), 0.02);  // the position sigmas are where they were
+  // All-zero velocity sigmas: RTKLIB's "no covariance", not a zero standard deviation.
+  ASSERT_TRUE(t.epochs[1].v_ecef.has_value());
+  EXPECT_NEAR(t.epochs[1].v_ecef->norm(), 0.0, 1e-12);
+  EXPECT_FALSE(t.epochs[1].sd_v_enu.has_value());
+  // Without the velocity columns in the header nothing is guessed from extra fields.
+  const std::string plain = write_file(d / "p.pos",
+                                       "%  GPST            latitude(deg) longitude(deg) height(m) Q ns sdn(m) sde(m) sdu(m) sdne(m) sdeu(m) "
+                                       "sdun(m) age(s) ratio\n"
+                                       "2025/07/08 19:34:18.499 40.0 -105.0 1600.0 1 21 0.01 0.02 0.03 0 0 0 0 0 3.0 4.0 -0.5\n");
+  EXPECT_FALSE(read_trajectory(plain).epochs[0].v_ecef.has_value());
+  // A velocity that is not a number, or a negative sigma: file:line and the column.
+  const std::string bad = write_file(d / "b.pos", hdr +
+                                                      "2025/07/08 19:34:18.499 40.0 -105.0 1600.0 1 21 0.01 0.02 0.03 0 0 0 0 0 "
+                                                      "3.0 x 0 0.05 0.06 0.07 0 0 0\n");
+  std::string msg = error_reading(bad);
+  EXPECT_NE(msg.find("b.pos:2"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("vn/ve/vu"), std::string::npos) << msg;
+  const std::string neg = write_file(d / "n.pos", hdr +
+                                                      "2025/07/08 19:34:18.499 40.0 -105.0 1600.0 1 21 0.01 0.02 0.03 0 0 0 0 0 "
+                                                      "3.0 4.0 0 0.05 -0.06 0.07 0 0 0\n");
+  msg = error_reading(neg);
+  EXPECT_NE(msg.find("n.pos:2"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("sdvn/sdve/sdvu"), std::string::npos) << msg;
+}
+
+// The xyz form: vx/vy/vz are ECEF already; the velocity covariance with its cross terms is rotated to ENU.
+TEST(TrajectoryIo, RtklibPosVelocityColumnsXyz) {
+  const auto d = temp_dir("pos_velxyz");
+  const std::string p = write_file(
+      d / "x.pos",
+      "%  GPST              x-ecef(m)      y-ecef(m)      z-ecef(m)   Q  ns   sdx(m)   sdy(m)   sdz(m)  sdxy(m)  sdyz(m)  sdzx(m) "
+      "age(s)  ratio  vx(m/s) vy(m/s) vz(m/s) sdvx sdvy sdvz sdvxy sdvyz sdvzx\n"
+      "2111 345600.000   3582105.1420    532590.2571   5232754.6545   6  16   1.4902   0.9221   2.1591  -0.2416   0.4744   1.1063   "
+      "0.00    0.0  1.5 -2.5 0.25 0.3 0.2 0.4 -0.1 0.15 0.2\n");
+  const Trajectory t = read_trajectory(p);
+  ASSERT_TRUE(t.epochs[0].v_ecef.has_value());
+  EXPECT_DOUBLE_EQ(t.epochs[0].v_ecef->x(), 1.5);
+  EXPECT_DOUBLE_EQ(t.epochs[0].v_ecef->y(), -2.5);
+  EXPECT_DOUBLE_EQ(t.epochs[0].v_ecef->z(), 0.25);
+  ASSERT_TRUE(t.epochs[0].sd_v_enu.has_value());
+  // The trace is invariant under the rotation; the diagonal is not the file's (the cross terms count).
+  EXPECT_NEAR(t.epochs[0].sd_v_enu->squaredNorm(), 0.09 + 0.04 + 0.16, 1e-9);
+  const Geodetic g = geodetic_from_ecef(t.epochs[0].p_ecef);
+  Eigen::Matrix3d P;
+  P << 0.09, -0.01, 0.04, -0.01, 0.04, 0.0225, 0.04, 0.0225, 0.16;
+  const Eigen::Matrix3d R = R_enu_ecef(g.lat, g.lon);
+  EXPECT_NEAR(t.epochs[0].sd_v_enu->z(), std::sqrt((R * P * R.transpose())(2, 2)), 1e-9);
+}
+
+// The real file: 2,197 epochs all with a velocity and its sigmas; the velocity agrees with the
+// central difference of the positions where the car moves.
+TEST(TrajectoryIo, RtklibPosVelocityOnTheRealDrive) {
+  const std::string p = shared_data("rtklibexplorer-gnss-imu/drive_0708/gnss_1934_sf.pos");
+  if (!std::filesystem::exists(p)) GTEST_SKIP() << "shared data absent: " << p;
+  const Trajectory t = read_trajectory(p);
+  ASSERT_EQ(t.epochs.size(), 2197u);
+  int moving = 0;
+  double sq = 0.0, sd_max = 0.0, sd_min = 1e9;
+  for (size_t i = 0; i < t.epochs.size(); ++i) {
+    ASSERT_TRUE(t.epochs[i].v_ecef && t.epochs[i].sd_v_enu) << i;
+    sd_max = std::max(sd_max, t.epochs[i].sd_v_enu->maxCoeff());
+    sd_min = std::min(sd_min, t.epochs[i].sd_v_enu->minCoeff());
+    if (i == 0 || i + 1 == t.epochs.size()) continue;
+    const Eigen::Vector3d v_fd = (t.epochs[i + 1].p_ecef - t.epochs[i - 1].p_ecef) / (t.epochs[i + 1].t - t.epochs[i - 1].t);
+    if (v_fd.norm() < 3.0) continue;
+    ++moving;
+    sq += (*t.epochs[i].v_ecef - v_fd).squaredNorm();
+  }
+  ASSERT_GT(moving, 1000);
+  const double rms = std::sqrt(sq / moving);
+  RecordProperty("velocity_vs_position_difference_rms_mps", std::to_string(rms));
+  std::printf("drive_0708: %d moving epochs, |v - dp/dt| RMS %.4f m/s, velocity sigmas %.4f .. %.4f m/s\n", moving, rms, sd_min, sd_max);
+  EXPECT_LT(rms, 0.2);  // measured 0.160 m/s (RTKLIB Doppler velocity vs 4 Hz positions)
+  EXPECT_GT(sd_min, 0.0);
+  EXPECT_LT(sd_max, 1.0);
+}
