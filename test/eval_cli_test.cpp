@@ -166,3 +166,44 @@ TEST(EvalCli, FullDiskIsANonZeroExit) {
   }
   EXPECT_EQ(run(base + " > /dev/null").status, 0);
 }
+
+// --outage / --outage-marks: a known constant offset is found at every mark of every window; bad windows
+// and bad marks are errors naming the option.
+TEST(EvalCli, OutageWindowsAndBadMarks) {
+  const auto d = temp_dir("evalcli_outage");
+  const std::string truth = write_file(d / "truth.csv", five_column_csv(120));
+  const std::string est = write_file(d / "est.csv", five_column_csv(120, Eigen::Vector3d(0.30, -0.40, 0.0)));
+  const std::string base = kCli + " eval --truth " + truth + " --est " + est;
+  const RunResult r = run(base + " --outage 345610:345640 --outage 345650:345680 --outage-marks 5,30 --json");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["outages"].size(), 2u);
+  EXPECT_NEAR(j["outages"][1]["start_tow"].get<double>(), 345650.0, 1e-9);
+  EXPECT_NEAR(j["outages"][1]["marks"][0]["tow"].get<double>(), 345655.0, 1e-9);
+  EXPECT_NEAR(j["outages"][0]["marks"][1]["tow"].get<double>(), 345640.0, 1e-9);
+  ASSERT_EQ(j["outage_summary"]["per_mark"].size(), 2u);
+  EXPECT_NEAR(j["outage_summary"]["per_mark"][1]["mean_err_h"].get<double>(), 0.5, 1e-3);
+  EXPECT_EQ(j["outage_summary"]["per_mark"][1]["windows"], 2);
+  EXPECT_TRUE(j["outage_summary"]["within_3sigma"].is_null());  // a 5-column CSV has no sigmas
+  EXPECT_EQ(j["nees_epochs"], 0);
+  const RunResult dflt = run(base + " --outage 345610:345640");
+  ASSERT_EQ(dflt.status, 0) << dflt.out;
+  EXPECT_NE(dflt.out.find("345610.0:345640.0"), std::string::npos) << dflt.out;
+  EXPECT_NE(dflt.out.find("30 s"), std::string::npos) << dflt.out;
+
+  struct Case {
+    std::string args, expect;
+  };
+  const Case bad[] = {
+      {" --outage 345640:345610", "--outage"},
+      {" --outage 345610-345640", "--outage"},
+      {" --outage 345610:345640 --outage-marks 10,31", "--outage-marks"},
+      {" --outage 345610:345640 --outage-marks 10,-5", "--outage-marks"},
+      {" --outage 345610:345640 --outage-marks 10,abc", "--outage-marks"},
+  };
+  for (const auto& c : bad) {
+    const RunResult e = run(base + c.args);
+    EXPECT_NE(e.status, 0) << c.args << ": " << e.out;
+    EXPECT_NE(e.out.find(c.expect), std::string::npos) << c.args << ": " << e.out;
+  }
+}

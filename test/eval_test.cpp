@@ -4,7 +4,10 @@
 #include <cstring>
 #include <filesystem>
 #include <limits>
+#include <algorithm>
+#include <boost/math/distributions/chi_squared.hpp>
 #include <nlohmann/json.hpp>
+#include <random>
 
 #include "gilnav/core/error.hpp"
 #include "gilnav/core/frames.hpp"
@@ -283,5 +286,217 @@ TEST(Eval, ErrorsCsvReportsAFullDisk) {
     ADD_FAILURE() << "no error";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("'/dev/full' (" + std::string(std::strerror(ENOSPC)) + ")"), std::string::npos) << e.what();
+  }
+}
+
+namespace {
+
+// Estimate = truth plus errors drawn with sigmas sd_true (varying over the run), reporting sd_true /
+// understate as its sigmas. Velocity likewise.
+Trajectory noisy(const Trajectory& truth, double understate, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> z;
+  Trajectory est = offset(truth, Eigen::Vector3d::Zero());
+  for (size_t i = 0; i < est.epochs.size(); ++i) {
+    TrajectoryEpoch& e = est.epochs[i];
+    const double s = 0.2 + 0.15 * std::sin(0.01 * static_cast<double>(i));
+    const Eigen::Vector3d sd(s, 1.5 * s, 3.0 * s), sdv(0.02, 0.03, 0.05 * (1.0 + 0.5 * std::cos(0.02 * static_cast<double>(i))));
+    const Geodetic g = geodetic_from_ecef(e.p_ecef);
+    const Eigen::Matrix3d R_ecef_enu = R_enu_ecef(g.lat, g.lon).transpose();
+    e.p_ecef += R_ecef_enu * Eigen::Vector3d(sd.x() * z(rng), sd.y() * z(rng), sd.z() * z(rng));
+    *e.v_ecef += R_ecef_enu * Eigen::Vector3d(sdv.x() * z(rng), sdv.y() * z(rng), sdv.z() * z(rng));
+    e.sd_enu = sd / understate;
+    e.sd_v_enu = sdv / understate;
+  }
+  return est;
+}
+
+double chi2_cdf(double x, int dof) { return boost::math::cdf(boost::math::chi_squared_distribution<double>(dof), x); }
+
+}  // namespace
+
+// Errors drawn with the reported sigmas: mean NEES ~ dof and ~95 % of the epochs inside the two-sided
+// 95 % interval (and below the one-sided bound), for 3D position, horizontal position and velocity.
+TEST(EvalConsistency, NeesOfAConsistentEstimate) {
+  Truth truth;
+  truth.trajectory = truth_drive(4000);
+  const EvalResult r = evaluate(truth, noisy(*truth.trajectory, 1.0, 7), EvalOptions{});
+  EXPECT_EQ(r.nees_pos.epochs, 4000);
+  EXPECT_EQ(r.nees_pos.no_sigma_epochs, 0);
+  EXPECT_NEAR(r.nees_pos.bounds.lower, 0.2158, 1e-4);  // chi2(0.025, 3)
+  EXPECT_NEAR(r.nees_pos.bounds.upper, 9.3484, 1e-4);  // chi2(0.975, 3)
+  EXPECT_NEAR(r.nees_pos.bounds.one_sided, 7.8147, 1e-4);
+  EXPECT_NEAR(r.nees_pos_h.bounds.upper, 7.3778, 1e-4);  // chi2(0.975, 2)
+  // Sampling spread over 4000 epochs: mean +-0.04 (1 sigma, 3 dof), shares +-0.0035.
+  for (const NeesStats* s : {&r.nees_pos, &r.nees_pos_h, &r.nees_vel}) {
+    EXPECT_NEAR(s->mean, s->bounds.dof, 0.15) << s->bounds.dof;
+    EXPECT_NEAR(s->inside_95, 0.95, 0.012) << s->bounds.dof;
+    EXPECT_NEAR(s->below_95, 0.95, 0.012) << s->bounds.dof;
+    EXPECT_NEAR(s->sigma_scale(), 1.0, 0.03);
+  }
+  EXPECT_EQ(r.nees_vel.epochs, 4000);
+  const auto j = nlohmann::json::parse(format_eval_json(r));
+  EXPECT_EQ(j["nees_covariance"], "diagonal_enu");
+  EXPECT_EQ(j["nees_epochs"], 4000);
+  EXPECT_EQ(j["nees_no_sigma_epochs"], 0);
+  EXPECT_DOUBLE_EQ(j["nees_pos_mean"].get<double>(), r.nees_pos.mean);
+  EXPECT_DOUBLE_EQ(j["nees_pos_inside_95"].get<double>(), r.nees_pos.inside_95);
+  EXPECT_DOUBLE_EQ(j["nees_pos_below_95"].get<double>(), r.nees_pos.below_95);
+  EXPECT_DOUBLE_EQ(j["nees_h_mean"].get<double>(), r.nees_pos_h.mean);
+  EXPECT_DOUBLE_EQ(j["nees_vel_mean"].get<double>(), r.nees_vel.mean);
+  EXPECT_EQ(j["nees_vel_epochs"], 4000);
+  EXPECT_DOUBLE_EQ(j["nees_bounds_95"]["dof3"]["upper"].get<double>(), r.nees_pos.bounds.upper);
+  EXPECT_DOUBLE_EQ(j["nees_bounds_95"]["dof2"]["one_sided"].get<double>(), r.nees_pos_h.bounds.one_sided);
+  const std::string table = format_eval_table(r, "truth", "est");
+  EXPECT_NE(table.find("diagonal in ENU"), std::string::npos) << table;
+  EXPECT_NE(table.find("position 3D"), std::string::npos) << table;
+}
+
+// Sigmas twice too small: mean NEES ~ 4 * dof (12 for 3D), and the share inside is what chi-square says
+// for NEES / 4 (about 49 % for 3 dof), far from 95 %.
+TEST(EvalConsistency, SigmasTwiceTooSmall) {
+  Truth truth;
+  truth.trajectory = truth_drive(4000);
+  const EvalResult r = evaluate(truth, noisy(*truth.trajectory, 2.0, 11), EvalOptions{});
+  EXPECT_NEAR(r.nees_pos.mean, 12.0, 0.6);
+  EXPECT_NEAR(r.nees_pos.sigma_scale(), 2.0, 0.05);
+  const NeesBounds& b = r.nees_pos.bounds;
+  EXPECT_NEAR(r.nees_pos.inside_95, chi2_cdf(b.upper / 4.0, 3) - chi2_cdf(b.lower / 4.0, 3), 0.02);
+  EXPECT_NEAR(r.nees_pos.below_95, chi2_cdf(b.one_sided / 4.0, 3), 0.02);
+  EXPECT_LT(r.nees_pos.inside_95, 0.6);
+  EXPECT_NEAR(r.nees_pos_h.mean, 8.0, 0.4);
+  EXPECT_NEAR(r.nees_vel.mean, 12.0, 0.6);
+}
+
+// Epochs without sigmas (absent, zero, not finite) are left out and counted; the figures come from the
+// rest. Without any, the JSON values are null and the table says so.
+TEST(EvalConsistency, EpochsWithoutSigmasAreLeftOutAndCounted) {
+  Truth truth;
+  truth.trajectory = truth_drive(100);
+  Trajectory est = offset(*truth.trajectory, Eigen::Vector3d(0.3, 0.0, 0.0));
+  for (size_t i = 0; i < est.epochs.size(); ++i) est.epochs[i].sd_enu = Eigen::Vector3d(0.1, 0.1, 0.1);  // NEES 9 each
+  for (size_t i = 0; i < 10; ++i) est.epochs[i].sd_enu.reset();
+  est.epochs[10].sd_enu = Eigen::Vector3d(0.1, 0.0, 0.1);
+  est.epochs[11].sd_enu = Eigen::Vector3d(0.1, 0.1, std::numeric_limits<double>::infinity());
+  est.epochs[12].sd_enu = Eigen::Vector3d(0.1, 0.1, 0.0);  // horizontal still usable
+  const EvalResult r = evaluate(truth, est, EvalOptions{});
+  EXPECT_EQ(r.nees_pos.epochs, 87);
+  EXPECT_EQ(r.nees_pos.no_sigma_epochs, 13);
+  EXPECT_EQ(r.nees_pos_h.epochs, 89);
+  EXPECT_NEAR(r.nees_pos.mean, 9.0, 1e-9);
+  EXPECT_DOUBLE_EQ(r.nees_pos.inside_95, 1.0);  // 9 <= 9.348
+  EXPECT_DOUBLE_EQ(r.nees_pos.below_95, 0.0);   // 9 > 7.815
+  EXPECT_DOUBLE_EQ(r.nees_pos_h.inside_95, 0.0);  // 9 > 7.378 (2 dof)
+  EXPECT_EQ(r.nees_vel.epochs, 0);              // no velocity sigmas
+  EXPECT_EQ(r.nees_vel.no_sigma_epochs, 100);
+  const auto j = nlohmann::json::parse(format_eval_json(r));
+  EXPECT_EQ(j["nees_no_sigma_epochs"], 13);
+  EXPECT_TRUE(j["nees_vel_mean"].is_null());
+  EXPECT_NE(format_eval_table(r, "t", "e").find("13 scored epochs without usable position sigmas"), std::string::npos);
+  // --skip: only scored epochs count.
+  EvalOptions o;
+  o.skip_s = 50.0;
+  EXPECT_EQ(evaluate(truth, est, o).nees_pos.epochs, 50);
+  for (auto& e : est.epochs) e.sd_enu.reset();
+  const auto n = nlohmann::json::parse(format_eval_json(evaluate(truth, est, EvalOptions{})));
+  EXPECT_EQ(n["nees_epochs"], 0);
+  EXPECT_TRUE(n["nees_pos_mean"].is_null());
+  EXPECT_TRUE(n["nees_pos_inside_95"].is_null());
+}
+
+namespace {
+
+// Truth: the east drive; estimate: truth until the outage, then a horizontal drift growing as
+// 0.05 m/s^2 * t^2 / 2 (north) into each outage, with a sigma growing as 0.02 * t^2 (+0.1 m).
+Trajectory drifting(const Trajectory& truth, const std::vector<OutageWindow>& windows) {
+  Trajectory est = offset(truth, Eigen::Vector3d::Zero());
+  for (auto& e : est.epochs) {
+    e.sd_enu = Eigen::Vector3d(0.1, 0.1, 0.2);
+    for (const auto& w : windows) {
+      if (e.t < w.start || e.t > w.end) continue;
+      const double t = e.t - w.start;
+      const Geodetic g = geodetic_from_ecef(e.p_ecef);
+      e.p_ecef += R_enu_ecef(g.lat, g.lon).transpose() * Eigen::Vector3d(0.0, 0.025 * t * t, 0.0);
+      e.sd_enu = Eigen::Vector3d(0.1 + 0.02 * t * t, 0.1, 0.2);
+      e.status = SolutionStatus::DeadReckoning;
+    }
+  }
+  return est;
+}
+
+}  // namespace
+
+TEST(EvalOutages, KnownDriftAtTheMarks) {
+  Truth truth;
+  truth.trajectory = truth_drive(600);  // tow 1000 .. 1599
+  EvalOptions o;
+  const GpsTime t0 = truth.trajectory->epochs.front().t;
+  o.outages = {{t0 + 100.0, t0 + 130.0}, {t0 + 300.0, t0 + 330.0}};
+  Trajectory est = drifting(*truth.trajectory, o.outages);
+  // The second window drifts twice as fast.
+  for (auto& e : est.epochs) {
+    if (e.t < o.outages[1].start || e.t > o.outages[1].end) continue;
+    const double t = e.t - o.outages[1].start;
+    const Geodetic g = geodetic_from_ecef(e.p_ecef);
+    e.p_ecef += R_enu_ecef(g.lat, g.lon).transpose() * Eigen::Vector3d(0.0, 0.025 * t * t, 0.0);
+  }
+  const EvalResult r = evaluate(truth, est, o);
+  ASSERT_EQ(r.outages.size(), 2u);
+  ASSERT_EQ(r.outages[0].marks.size(), 3u);
+  for (int w = 0; w < 2; ++w)
+    for (int k = 0; k < 3; ++k) {
+      const OutageMark& m = r.outages[static_cast<size_t>(w)].marks[static_cast<size_t>(k)];
+      const double t = 10.0 * (k + 1);
+      ASSERT_TRUE(m.found) << w << " " << k;
+      EXPECT_NEAR(m.err_h, (w + 1) * 0.025 * t * t, 1e-3) << w << " " << k;
+      ASSERT_TRUE(m.sd_h.has_value());
+      EXPECT_NEAR(*m.sd_h, std::hypot(0.1 + 0.02 * t * t, 0.1), 1e-9);
+      EXPECT_EQ(m.status, SolutionStatus::DeadReckoning);
+      EXPECT_EQ(m.t, m.target);
+    }
+  const OutageSummary& s = r.outage_summary;
+  ASSERT_EQ(s.per_mark.size(), 3u);
+  // Errors at 10/20/30 s: 2.5/10/22.5 m and twice that; mean 3.75/15/33.75, max 5/20/45.
+  EXPECT_NEAR(s.per_mark[0].mean_err_h, 3.75, 1e-3);
+  EXPECT_NEAR(s.per_mark[1].mean_err_h, 15.0, 1e-3);
+  EXPECT_NEAR(s.per_mark[2].mean_err_h, 33.75, 1e-3);
+  EXPECT_NEAR(s.per_mark[2].max_err_h, 45.0, 1e-3);
+  EXPECT_EQ(s.pairs, 6);
+  EXPECT_EQ(s.found, 6);
+  // sigma_h at 10/20/30 s: 2.10/8.10/18.10 m. Window 1 (0.025 t^2): err/sigma 1.19, 1.23, 1.24: within 2.
+  // Window 2 (0.05 t^2): 2.38, 2.47, 2.49: within 3 only.
+  EXPECT_DOUBLE_EQ(s.within_2sigma, 0.5);
+  EXPECT_DOUBLE_EQ(s.within_3sigma, 1.0);
+  EXPECT_DOUBLE_EQ(s.per_mark[0].within_2sigma, 0.5);
+  const auto j = nlohmann::json::parse(format_eval_json(r));
+  ASSERT_EQ(j["outages"].size(), 2u);
+  EXPECT_NEAR(j["outages"][1]["marks"][2]["err_h"].get<double>(), 45.0, 1e-3);
+  EXPECT_EQ(j["outages"][1]["marks"][2]["status"], 7);
+  EXPECT_NEAR(j["outages"][0]["start_tow"].get<double>(), 1100.0, 1e-9);
+  EXPECT_NEAR(j["outage_summary"]["per_mark"][1]["mean_err_h"].get<double>(), 15.0, 1e-3);
+  EXPECT_DOUBLE_EQ(j["outage_summary"]["within_3sigma"].get<double>(), 1.0);
+  EXPECT_EQ(j["outage_summary"]["marks_s"].size(), 3u);
+  const std::string table = format_eval_table(r, "truth", "est");
+  EXPECT_NE(table.find("1100.0:1130.0"), std::string::npos) << table;
+  EXPECT_NE(table.find("22.50 (18.10) s7"), std::string::npos) << table;
+
+  // Other marks; a mark without an estimate epoch is counted as missing; a mark beyond the window is an error.
+  o.outage_marks_s = {5.0, 30.0};
+  est.epochs.erase(std::remove_if(est.epochs.begin(), est.epochs.end(), [&](const TrajectoryEpoch& e) { return e.t == t0 + 305.0; }),
+                   est.epochs.end());
+  const EvalResult m = evaluate(truth, est, o);
+  EXPECT_FALSE(m.outages[1].marks[0].found);
+  EXPECT_EQ(m.outage_summary.per_mark[0].windows, 1);
+  EXPECT_EQ(m.outage_summary.per_mark[0].missing, 1);
+  EXPECT_NEAR(m.outage_summary.per_mark[0].mean_err_h, 0.025 * 25.0, 1e-3);
+  EXPECT_EQ(m.outage_summary.found, 3);
+  EXPECT_NE(format_eval_table(m, "t", "e").find("no epoch"), std::string::npos);
+  o.outage_marks_s = {10.0, 31.0};
+  try {
+    evaluate(truth, est, o);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("outage mark 31 s is outside the 30 s outage"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("--outage-marks"), std::string::npos) << e.what();
   }
 }

@@ -18,7 +18,7 @@ namespace {
 struct EvalArgs {
   std::string truth, truth_xyz, est, truth_format = "auto", est_format = "auto";
   std::string from, to, config, errors_out;
-  std::vector<std::string> sets;
+  std::vector<std::string> sets, outages, outage_marks;
   double skip_s = -1.0, tolerance_s = -1.0;
   bool json = false;
 };
@@ -32,6 +32,19 @@ Eigen::Vector3d parse_xyz(const std::string& s) {
   if (!(p.cwiseAbs().maxCoeff() <= kMaxAbsEcefM))
     throw Error("--truth-xyz: '" + s + "' is beyond the plausible ECEF bound (|x|, |y|, |z| <= 1e8 m)");
   return p;
+}
+
+// "TOW0:TOW1" (GPST seconds of week, as replay's --outage) in the GPS week nearest to ref.
+OutageWindow parse_outage(const std::string& s, const GpsTime& ref) {
+  const size_t c = s.find(':');
+  double a = 0.0, b = 0.0;
+  if (c == std::string::npos || s.find(':', c + 1) != std::string::npos || !parse_number(std::string_view(s).substr(0, c), a) ||
+      !parse_number(std::string_view(s).substr(c + 1), b) || a < 0.0 || !(b > a) || b > kSecondsPerWeek)
+    throw Error("--outage: expected TOW0:TOW1 (GPST seconds of week, 0 <= TOW0 < TOW1 <= 604800), got '" + s + "'");
+  OutageWindow w;
+  w.start = parse_time_arg(std::string(s.substr(0, c)), "--outage", ref);
+  w.end = w.start + (b - a);
+  return w;
 }
 
 Trajectory read_reporting(const std::string& path, const std::string& format) {
@@ -60,6 +73,16 @@ int run_eval(const EvalArgs& a) {
   const GpsTime ref = truth.trajectory ? truth.trajectory->epochs.front().t : est.epochs.front().t;
   if (!a.from.empty()) opt.from = parse_time_arg(a.from, "--from", ref);
   if (!a.to.empty()) opt.to = parse_time_arg(a.to, "--to", ref);
+  for (const auto& w : a.outages) opt.outages.push_back(parse_outage(w, ref));
+  if (!a.outage_marks.empty()) {
+    opt.outage_marks_s.clear();
+    for (const auto& m : a.outage_marks) {
+      double v = 0.0;
+      if (!parse_number(m, v) || !std::isfinite(v) || v < 0.0)
+        throw Error("--outage-marks: expected seconds into the outage >= 0, comma-separated (10,20,30), got '" + m + "'");
+      opt.outage_marks_s.push_back(v);
+    }
+  }
 
   const EvalResult r = evaluate(truth, est, opt);
   if (!a.errors_out.empty()) write_eval_errors_csv(a.errors_out, r);
@@ -89,6 +112,11 @@ Action add_eval_command(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--tolerance", a->tolerance_s, "Time association tolerance [s] (default eval.time_tolerance_s = 0.005)")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--outage", a->outages,
+                  "GNSS outage window TOW0:TOW1 (GPST seconds of week, as replay's --outage; repeatable): horizontal error and its "
+                  "sigma at TOW0 + each --outage-marks");
+  cmd->add_option("--outage-marks", a->outage_marks, "Seconds into each outage at which the error is taken (default 10,20,30)")
+      ->delimiter(',');
   cmd->add_option("--errors-out", a->errors_out, "Write the per-epoch ENU errors to this CSV");
   cmd->add_option("--config", a->config, "YAML configuration (eval.* keys)");
   cmd->add_option("--set", a->sets, "Override a configuration key: --set eval.skip_s=1800");

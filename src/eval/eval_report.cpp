@@ -18,6 +18,116 @@ std::string minutes(const std::optional<double>& s) {
 
 nlohmann::json vec(const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
 
+nlohmann::json or_null(bool have, double v) { return have ? nlohmann::json(v) : nlohmann::json(); }
+
+std::string nees_row(const char* name, const NeesStats& s) {
+  if (s.epochs == 0) return strprintf("%-12s %7d  (no epoch with sigmas)\n", name, 0);
+  return strprintf("%-12s %7d %9.2f %4d %7.1f %%  [%.3f, %.3f] %7.1f %%  <= %-7.3f x%.2f\n", name, s.epochs, s.mean, s.bounds.dof,
+                   100.0 * s.inside_95, s.bounds.lower, s.bounds.upper, 100.0 * s.below_95, s.bounds.one_sided, s.sigma_scale());
+}
+
+std::string consistency_table(const EvalResult& r) {
+  std::string o = "\nconsistency: NEES from the estimate's 1-sigma columns, covariance taken as diagonal in ENU (the file has no\n"
+                  "cross terms), the truth as exact; consistent: mean = dof, 95 % inside and 95 % below\n";
+  o += strprintf("%-12s %7s %9s %4s %9s  %-16s %9s  %-10s %s\n", "NEES", "epochs", "mean", "dof", "inside", "95 % interval", "below",
+                 "one-sided", "sigma x");
+  o += nees_row("position 3D", r.nees_pos);
+  o += nees_row("position H", r.nees_pos_h);
+  if (r.vel_epochs > 0) o += nees_row("velocity", r.nees_vel);
+  if (r.nees_pos.no_sigma_epochs > 0)
+    o += strprintf("             %d scored epochs without usable position sigmas (absent, zero or not finite) left out\n",
+                   r.nees_pos.no_sigma_epochs);
+  if (r.vel_epochs > 0 && r.nees_vel.no_sigma_epochs > 0)
+    o += strprintf("             %d velocity epochs without usable velocity sigmas left out\n", r.nees_vel.no_sigma_epochs);
+  return o;
+}
+
+std::string share(int n, double s) { return n > 0 ? strprintf("%.0f %%", 100.0 * s) : std::string("-"); }
+
+std::string outage_table(const EvalResult& r) {
+  const OutageSummary& s = r.outage_summary;
+  std::string o = "\noutages: horizontal error at TOW0 + mark [m], (sigma_h = sqrt(sd_e^2 + sd_n^2) of the estimate), status\n";
+  o += strprintf("%-22s", "window (GPST tow)");
+  for (const auto& m : s.per_mark) o += strprintf(" %24s", strprintf("%g s", m.mark_s).c_str());
+  o += "\n";
+  for (const OutageResult& w : r.outages) {
+    o += strprintf("%-22s", strprintf("%.1f:%.1f", w.window.start.tow(), w.window.end.tow()).c_str());
+    for (const OutageMark& k : w.marks) {
+      std::string cell = "no epoch";
+      if (k.found) {
+        cell = strprintf("%.2f", k.err_h) + (k.sd_h ? strprintf(" (%.2f)", *k.sd_h) : std::string(" (-)"));
+        cell += k.status == SolutionStatus::Unknown ? std::string(" s?") : strprintf(" s%d", static_cast<int>(k.status));
+      }
+      o += strprintf(" %24s", cell.c_str());
+    }
+    o += "\n";
+  }
+  o += strprintf("%-10s %8s %9s %9s %13s %9s %9s\n", "mark [s]", "windows", "mean [m]", "max [m]", "mean sigma_h", "<= 2 sig", "<= 3 sig");
+  for (const auto& m : s.per_mark) {
+    o += strprintf("%-10g %8d %9.2f %9.2f %13s %9s %9s\n", m.mark_s, m.windows, m.mean_err_h, m.max_err_h,
+                   m.with_sigma > 0 ? strprintf("%.2f", m.mean_sd_h).c_str() : "-", share(m.with_sigma, m.within_2sigma).c_str(),
+                   share(m.with_sigma, m.within_3sigma).c_str());
+    if (m.missing > 0) o += strprintf("           %d window(s) without an associated estimate epoch at this mark\n", m.missing);
+  }
+  o += strprintf("(window, mark) pairs: %d, with an epoch %d, with a sigma %d; error within 2 sigma_h %s, within 3 sigma_h %s\n", s.pairs,
+                 s.found, s.with_sigma, share(s.with_sigma, s.within_2sigma).c_str(), share(s.with_sigma, s.within_3sigma).c_str());
+  return o;
+}
+
+nlohmann::json nees_bounds_json(const NeesBounds& b) { return {{"lower", b.lower}, {"upper", b.upper}, {"one_sided", b.one_sided}}; }
+
+void put_nees(nlohmann::json& j, const std::string& prefix, const NeesStats& s) {
+  j[prefix + "_mean"] = or_null(s.epochs > 0, s.mean);
+  j[prefix + "_inside_95"] = or_null(s.epochs > 0, s.inside_95);
+  j[prefix + "_below_95"] = or_null(s.epochs > 0, s.below_95);
+}
+
+nlohmann::json outages_json(const EvalResult& r) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const OutageResult& w : r.outages) {
+    nlohmann::json marks = nlohmann::json::array();
+    for (const OutageMark& k : w.marks) {
+      nlohmann::json m = {{"mark_s", k.mark_s}, {"target_tow", k.target.tow()}, {"found", k.found}};
+      if (k.found) {
+        m["tow"] = k.t.tow();
+        m["status"] = k.status == SolutionStatus::Unknown ? nlohmann::json() : nlohmann::json(static_cast<int>(k.status));
+        m["err_e"] = k.err_enu.x();
+        m["err_n"] = k.err_enu.y();
+        m["err_h"] = k.err_h;
+        m["sd_h"] = or_null(k.sd_h.has_value(), k.sd_h.value_or(0.0));
+        m["err_over_sd_h"] = or_null(k.sd_h.has_value(), k.sd_h ? k.err_h / *k.sd_h : 0.0);
+      }
+      marks.push_back(m);
+    }
+    list.push_back({{"start_week", w.window.start.week()}, {"start_tow", w.window.start.tow()}, {"end_tow", w.window.end.tow()},
+                    {"marks", marks}});
+  }
+  return list;
+}
+
+nlohmann::json outage_summary_json(const OutageSummary& s) {
+  nlohmann::json per = nlohmann::json::array(), marks = nlohmann::json::array();
+  for (const auto& m : s.per_mark) {
+    marks.push_back(m.mark_s);
+    per.push_back({{"mark_s", m.mark_s},
+                   {"windows", m.windows},
+                   {"missing", m.missing},
+                   {"with_sigma", m.with_sigma},
+                   {"mean_err_h", or_null(m.windows > 0, m.mean_err_h)},
+                   {"max_err_h", or_null(m.windows > 0, m.max_err_h)},
+                   {"mean_sd_h", or_null(m.with_sigma > 0, m.mean_sd_h)},
+                   {"within_2sigma", or_null(m.with_sigma > 0, m.within_2sigma)},
+                   {"within_3sigma", or_null(m.with_sigma > 0, m.within_3sigma)}});
+  }
+  return {{"marks_s", marks},
+          {"pairs", s.pairs},
+          {"found", s.found},
+          {"with_sigma", s.with_sigma},
+          {"within_2sigma", or_null(s.with_sigma > 0, s.within_2sigma)},
+          {"within_3sigma", or_null(s.with_sigma > 0, s.within_3sigma)},
+          {"per_mark", per}};
+}
+
 }  // namespace
 
 std::string format_eval_table(const EvalResult& r, const std::string& truth_name, const std::string& est_name) {
@@ -53,6 +163,8 @@ std::string format_eval_table(const EvalResult& r, const std::string& truth_name
     o += strprintf("attitude (%d epochs) RMSE roll/pitch/heading %.3f / %.3f / %.3f deg, max %.3f / %.3f / %.3f deg\n", r.att_epochs,
               r.att_rmse_deg.x(), r.att_rmse_deg.y(), r.att_rmse_deg.z(), r.att_max_deg.x(), r.att_max_deg.y(),
               r.att_max_deg.z());
+  o += consistency_table(r);
+  if (!r.outages.empty()) o += outage_table(r);
   return o;
 }
 
@@ -93,6 +205,22 @@ std::string format_eval_json(const EvalResult& r) {
     j["att_rmse_deg"] = vec(r.att_rmse_deg);
     j["att_mean_deg"] = vec(r.att_mean_deg);
     j["att_max_deg"] = vec(r.att_max_deg);
+  }
+  j["nees_covariance"] = "diagonal_enu";
+  j["nees_epochs"] = r.nees_pos.epochs;
+  j["nees_no_sigma_epochs"] = r.nees_pos.no_sigma_epochs;
+  put_nees(j, "nees_pos", r.nees_pos);
+  j["nees_h_epochs"] = r.nees_pos_h.epochs;
+  put_nees(j, "nees_h", r.nees_pos_h);
+  j["nees_bounds_95"] = {{"dof2", nees_bounds_json(r.nees_pos_h.bounds)}, {"dof3", nees_bounds_json(r.nees_pos.bounds)}};
+  if (r.vel_epochs > 0) {
+    j["nees_vel_epochs"] = r.nees_vel.epochs;
+    j["nees_vel_no_sigma_epochs"] = r.nees_vel.no_sigma_epochs;
+    put_nees(j, "nees_vel", r.nees_vel);
+  }
+  if (!r.outages.empty()) {
+    j["outages"] = outages_json(r);
+    j["outage_summary"] = outage_summary_json(r.outage_summary);
   }
   return j.dump(2);
 }

@@ -159,6 +159,7 @@ EvalResult evaluate(const Truth& truth, const Trajectory& est, const EvalOptions
   Eigen::Vector3d sum = Eigen::Vector3d::Zero(), sq = Eigen::Vector3d::Zero();
   Eigen::Vector3d vsq = Eigen::Vector3d::Zero(), asq = Eigen::Vector3d::Zero(), asum = Eigen::Vector3d::Zero();
   double v3sq = 0.0;
+  NeesAccumulator nees_pos(3), nees_pos_h(2), nees_vel(3);
   for (size_t i = 0; i < pairs.size(); ++i) {
     const Eigen::Vector3d p_ref = pairs[i].truth ? pairs[i].truth->p_ecef : *truth.static_p_ecef;
     const Geodetic g = geodetic_from_ecef(p_ref);
@@ -166,9 +167,11 @@ EvalResult evaluate(const Truth& truth, const Trajectory& est, const EvalOptions
     const Eigen::Vector3d err = R * (pairs[i].est->p_ecef - p_ref);
     if (!err.allFinite())
       throw Error(est.source + ": the position error at " + to_string(pairs[i].est->t) + " GPST is not finite (positions out of range?)");
-    r.errors.push_back({pairs[i].est->t, err, pairs[i].est->status});
+    r.errors.push_back({pairs[i].est->t, err, pairs[i].est->status, pairs[i].est->sd_enu});
     if (!scored[i]) continue;
     ++r.epochs;
+    nees_pos.add(err, pairs[i].est->sd_enu);
+    nees_pos_h.add(err, pairs[i].est->sd_enu);
     sum += err;
     sq += err.cwiseAbs2();
     r.max_enu = r.max_enu.cwiseMax(err.cwiseAbs());
@@ -179,6 +182,7 @@ EvalResult evaluate(const Truth& truth, const Trajectory& est, const EvalOptions
     if (te && te->v_ecef && pairs[i].est->v_ecef) {
       const Eigen::Vector3d dv = R * (*pairs[i].est->v_ecef - *te->v_ecef);
       ++r.vel_epochs;
+      nees_vel.add(dv, pairs[i].est->sd_v_enu);
       vsq += dv.cwiseAbs2();
       v3sq += dv.squaredNorm();
       r.vel_max_3d = std::max(r.vel_max_3d, dv.norm());
@@ -195,6 +199,9 @@ EvalResult evaluate(const Truth& truth, const Trajectory& est, const EvalOptions
     }
   }
   if (r.epochs == 0) throw Error("no estimate epoch inside the scored window (after --skip)");
+  r.nees_pos = nees_pos.result();
+  r.nees_pos_h = nees_pos_h.result();
+  r.nees_vel = nees_vel.result();
   const double n = r.epochs;
   r.availability = r.expected_epochs > 0 ? std::min(1.0, n / r.expected_epochs) : 0.0;
   r.mean_enu = sum / n;
@@ -221,6 +228,10 @@ EvalResult evaluate(const Truth& truth, const Trajectory& est, const EvalOptions
       if (r.errors[i].enu.head<2>().norm() >= thr) last_bad = static_cast<long>(i);
     if (last_bad + 1 < static_cast<long>(r.errors.size())) c.time_s = r.errors[static_cast<size_t>(last_bad + 1)].t - r.window_start;
     r.convergence.push_back(c);
+  }
+  if (!opt.outages.empty()) {
+    r.outages = evaluate_outages(r.errors, opt.outages, opt.outage_marks_s, opt.time_tolerance_s);
+    r.outage_summary = summarize_outages(r.outages, opt.outage_marks_s);
   }
   return r;
 }

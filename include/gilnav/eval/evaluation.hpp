@@ -9,6 +9,8 @@
 #include <vector>
 
 #include "gilnav/core/time.hpp"
+#include "gilnav/eval/consistency.hpp"
+#include "gilnav/eval/outages.hpp"
 #include "gilnav/io/trajectory.hpp"
 
 namespace gilnav {
@@ -21,6 +23,10 @@ struct EvalOptions {
   std::optional<GpsTime> to;        // window end (inclusive); default: last truth epoch
   double skip_s = 0.0;              // seconds after the window start left out of the accuracy figures
   std::vector<double> convergence_thresholds_m{0.2, 0.1};  // horizontal error thresholds
+  // GNSS outage windows (gilnav eval --outage) and the seconds into each at which the horizontal error
+  // is taken (--outage-marks). No configuration keys: windows belong to one run.
+  std::vector<OutageWindow> outages;
+  std::vector<double> outage_marks_s{10.0, 20.0, 30.0};
 
   // Keys: eval.time_tolerance_s, eval.skip_s, eval.convergence_thresholds_m
   void load(Config& cfg);
@@ -46,6 +52,7 @@ struct EpochError {
   GpsTime t;
   Eigen::Vector3d enu;
   SolutionStatus status = SolutionStatus::None;
+  std::optional<Eigen::Vector3d> sd_enu;  // the estimate's reported 1-sigma, where it has one
 };
 
 struct EvalResult {
@@ -75,6 +82,13 @@ struct EvalResult {
   Eigen::Vector3d att_rmse_deg = Eigen::Vector3d::Zero();
   Eigen::Vector3d att_mean_deg = Eigen::Vector3d::Zero();
   Eigen::Vector3d att_max_deg = Eigen::Vector3d::Zero();
+  // Consistency over the scored epochs (consistency.hpp: diagonal ENU covariance from sd_e/sd_n/sd_u).
+  NeesStats nees_pos;    // 3D position
+  NeesStats nees_pos_h;  // horizontal position (E, N)
+  NeesStats nees_vel;    // velocity, over the vel_epochs
+  // Outage figures (outages.hpp), when EvalOptions::outages is not empty.
+  std::vector<OutageResult> outages;
+  OutageSummary outage_summary;
   std::vector<EpochError> errors;  // every associated epoch in the window (skip included), in time order
 };
 
@@ -84,7 +98,16 @@ EvalResult evaluate(const Truth& truth, const Trajectory& est, const EvalOptions
 
 // Paper-style table, and the JSON object (keys: epochs, truth_epochs, availability, rmse_enu, mean_enu,
 // std_enu, max_enu, mean_2d, rms_2d, max_2d, std_2d, p95_2d, mean_3d, rms_3d, max_3d, std_3d, p95_u,
-// max_u, conv_h_0p2_s, conv_h_0p1_s (null: never), window, no_solution_epochs, vel_*, att_*).
+// max_u, conv_h_0p2_s, conv_h_0p1_s (null: never), window, no_solution_epochs, vel_*, att_*;
+// consistency, always: nees_covariance ("diagonal_enu"), nees_epochs, nees_no_sigma_epochs,
+// nees_pos_mean, nees_pos_inside_95, nees_pos_below_95, nees_h_epochs, nees_h_mean, nees_h_inside_95,
+// nees_h_below_95 (null when nees_epochs, nees_h_epochs is 0), nees_bounds_95 {dof2, dof3: {lower, upper,
+// one_sided}}; with vel_epochs: nees_vel_epochs, nees_vel_no_sigma_epochs, nees_vel_mean,
+// nees_vel_inside_95, nees_vel_below_95; with outage windows: outages [{start_week, start_tow,
+// end_tow, marks [{mark_s, target_tow, found, tow, status, err_e, err_n, err_h, sd_h, err_over_sd_h}]}]
+// and outage_summary {marks_s, pairs, found, with_sigma, within_2sigma, within_3sigma, per_mark
+// [{mark_s, windows, missing, with_sigma, mean_err_h, max_err_h, mean_sd_h, within_2sigma,
+// within_3sigma}]}).
 std::string format_eval_table(const EvalResult& r, const std::string& truth_name, const std::string& est_name);
 std::string format_eval_json(const EvalResult& r);
 // Per-epoch errors as CSV: week,tow,e,n,u,h,status (empty: unknown). Throws Error naming the file and
