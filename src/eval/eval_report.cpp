@@ -67,7 +67,7 @@ std::string outage_table(const EvalResult& r) {
     o += strprintf("%-10g %8d %9.2f %9.2f %13s %9s %9s\n", m.mark_s, m.windows, m.mean_err_h, m.max_err_h,
                    m.with_sigma > 0 ? strprintf("%.2f", m.mean_sd_h).c_str() : "-", share(m.with_sigma, m.within_2sigma).c_str(),
                    share(m.with_sigma, m.within_3sigma).c_str());
-    if (m.missing > 0) o += strprintf("           %d window(s) without an associated estimate epoch at this mark\n", m.missing);
+    if (m.missing > 0) o += strprintf("           %d window(s) without an associated estimate epoch at this mark (within --tolerance)\n", m.missing);
   }
   o += strprintf("(window, mark) pairs: %d, with an epoch %d, with a sigma %d; error within 2 sigma_h %s, within 3 sigma_h %s\n", s.pairs,
                  s.found, s.with_sigma, share(s.with_sigma, s.within_2sigma).c_str(), share(s.with_sigma, s.within_3sigma).c_str());
