@@ -20,10 +20,25 @@ RangeRatePrediction predict_range_rate(const SatelliteState& sat, const Eigen::V
   const double sagnac_rate = kOmegaEarth / kSpeedOfLightMps *
                              (sat.v_ecef.x() * p.y() + sat.p_ecef.x() * v.y() - sat.v_ecef.y() * p.x() - sat.p_ecef.y() * v.x());
   out.rdot_m_s = u.dot(sat.v_ecef - v) - kSpeedOfLightMps * sat.ddt_s_s + sagnac_rate;
-  out.d_v_rcv = -u;
+  const double k = kOmegaEarth / kSpeedOfLightMps;
+  out.d_v_rcv = -u + k * Eigen::Vector3d(-sat.p_ecef.y(), sat.p_ecef.x(), 0.0);
+  out.d_p_rcv = -(Eigen::Matrix3d::Identity() - u * u.transpose()) * (sat.v_ecef - v) / d.norm() +
+                k * Eigen::Vector3d(-sat.v_ecef.y(), sat.v_ecef.x(), 0.0);
   const Geodetic g = geodetic_from_ecef(p);
   out.el_rad = std::asin(std::clamp((R_enu_ecef(g.lat, g.lon) * u).z(), -1.0, 1.0));
   return out;
+}
+
+const ObsSignal* first_band_doppler(const ObsEpoch& epoch, const SatObs& so, const SelectedSignals& sig) {
+  if (!sig.code1) return nullptr;
+  const ObsSignal* best = nullptr;
+  int best_rank = -1;  // 2: usable with the code's attribute, 1: usable, 0: unusable
+  for (const ObsSignal* s = epoch.begin(so); s != epoch.end(so); ++s) {
+    if (s->code.type != 'D' || s->code.band != sig.code1->code.band) continue;
+    const int rank = usable_doppler(*s) ? (s->code.attr == sig.code1->code.attr ? 2 : 1) : 0;
+    if (rank > best_rank) best = s, best_rank = rank;
+  }
+  return best;
 }
 
 std::optional<DopplerVelocity> solve_doppler_velocity(const ObsEpoch& epoch, const SatelliteSource& source,
@@ -41,12 +56,8 @@ std::optional<DopplerVelocity> solve_doppler_velocity(const ObsEpoch& epoch, con
     if (so.sat.system == GnssSystem::GLONASS) continue;  // FDMA frequency per channel: not handled here
     const SelectedSignals sig = select_signals(epoch, so, signals);
     if (!sig.code1) continue;
-    const ObsSignal* dop = nullptr;
-    for (const ObsSignal* s = epoch.begin(so); s != epoch.end(so); ++s)
-      if (s->code.type == 'D' && s->code.band == sig.code1->code.band && s->value != 0.0) {
-        if (!dop || s->code.attr == sig.code1->code.attr) dop = s;
-      }
-    if (!dop) continue;
+    const ObsSignal* dop = first_band_doppler(epoch, so, sig);
+    if (!dop || !usable_doppler(*dop)) continue;
     const auto f = carrier_frequency_hz(so.sat.system, dop->code.band - '0');
     if (!f) continue;
     GpsTime t_tx;

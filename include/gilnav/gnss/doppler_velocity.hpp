@@ -7,10 +7,14 @@
 //   rdot = u . (v_sat - v_rcv) + c ddt_rcv - c ddt_sat + Sagnac rate
 //   Sagnac rate = w_e / c (v_sat,x p_y + x_sat v_y - v_sat,y p_x - y_sat v_x)  (RTKLIB's form, written from
 //   the Sagnac correction's time derivative)
-// d rdot / d v_rcv = -u', d rdot / d (c ddt_rcv) = 1.
+// d rdot / d v_rcv = -u' + w_e / c (-y_sat, x_sat, 0),
+// d rdot / d p_rcv = -(v_sat - v_rcv)' (I - u u') / rho + w_e / c (-v_sat,y, v_sat,x, 0)  (rho: the range),
+// d rdot / d (c ddt_rcv) = 1. The Sagnac parts are ~1e-5 of the rest; the position part is ~1e-4 m/s
+// per metre (the line of sight turning).
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 #include <optional>
 #include <vector>
 
@@ -22,13 +26,21 @@ namespace gilnav {
 
 struct RangeRatePrediction {
   double rdot_m_s = 0.0;                               // predicted range rate without the receiver drift
-  Eigen::Vector3d d_v_rcv = Eigen::Vector3d::Zero();  // -u
+  Eigen::Vector3d d_v_rcv = Eigen::Vector3d::Zero();  // -u (+ Sagnac)
+  Eigen::Vector3d d_p_rcv = Eigen::Vector3d::Zero();  // the line of sight turning (+ Sagnac)
   double el_rad = 0.0;
 };
 
 // The range rate predicted for a receiver at p_rcv moving with v_rcv (ECEF), without the receiver
 // clock drift term (add c ddt_rcv).
 RangeRatePrediction predict_range_rate(const SatelliteState& sat, const Eigen::Vector3d& p_rcv_ecef, const Eigen::Vector3d& v_rcv_ecef);
+
+// The Doppler of a satellite on the band of the selected first-band code (select_signals): the one with
+// the code's attribute when it has a usable value, else another usable one on the band, else (so that
+// the caller can count it) an unusable one (zero or non-finite: the receiver wrote none); nullptr when
+// the band has no Doppler at all.
+const ObsSignal* first_band_doppler(const ObsEpoch& epoch, const SatObs& sat, const SelectedSignals& sig);
+inline bool usable_doppler(const ObsSignal& d) { return d.value != 0.0 && std::isfinite(d.value); }
 
 struct DopplerVelocityOptions {
   double doppler_sigma_m_s = 0.1;   // range-rate sigma at the zenith [m/s]; var = s^2 (1 + 1/sin^2(el))
