@@ -5,8 +5,17 @@
 # `gilnav config --config FILE` prints the effective configuration with every default filled in.
 # Regenerate the body with: build/bin/gilnav config
 doppler:
+  cn0_ref_dbhz: 45
+  cn0_scale_db: 10
+  drift_initial_sigma_m_s: 10
+  drift_noise_m_s_per_sqrt_s: 0.1
+  enabled: false
+  gate_probability: 0.9999
   outlier_sigma_factor: 4
+  range_rate_sigma_m_s: 0.1
+  systems: [G, E]
   velocity_sigma_m_s: 0.1
+  weighting: elevation
 ephemeris:
   allow_unhealthy: false
   galileo_max_before_toe_s: 1800

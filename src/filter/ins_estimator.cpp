@@ -57,6 +57,10 @@ InsEstimator::InsEstimator(const InsEstimatorOptions& opt, const InsGnssInputs& 
   if (opt_.mode == "ppp_ins") {
     if (!gnss_.precise || !gnss_.header || !spp_) throw Error("mode ppp_ins needs observations, broadcast and precise orbits/clocks (input.obs, input.nav, input.sp3)");
     ppp_ = std::make_unique<PppUpdater>(opt_.ppp, opt_.signals, *gnss_.precise, gnss_.antennas, gnss_.biases, *gnss_.header);
+    if (opt_.doppler_update.enabled) {
+      doppler_ = std::make_unique<DopplerUpdater>(opt_.doppler_update);
+      doppler_->set_glonass_channels(*gnss_.header);
+    }
   }
   pending_.resize(kPendingSlots);
   pending_.clear();
@@ -92,6 +96,7 @@ void InsEstimator::restart(const std::string& why) {
   heading_unknown_ = false;
   have_prev_ = false;
   ppp_started_ = false;
+  have_doppler_t_ = false;  // the drift block went with the state: the next Doppler epoch starts it again
   state_.clear();
   pending_.clear();
   if (ppp_) ppp_ = std::make_unique<PppUpdater>(opt_.ppp, opt_.signals, *gnss_.precise, gnss_.antennas, gnss_.biases, *gnss_.header);
@@ -109,6 +114,7 @@ void InsEstimator::fold(const char* updater) {
     return;
   }
   if (ppp_ && ppp_started_) ppp_->fold(state_);
+  if (doppler_) doppler_->fold(state_);  // (nothing without the drift block)
   state_.clear_dx();
   if (!state_.healthy()) {
     state_.symmetrize();
@@ -359,6 +365,10 @@ void InsEstimator::apply_gnss(const ObsEpoch& ep) {
   const PppEpochResult r = ppp_->update(state_, ep, ant, spp);
   fold("ppp");
   if (!aligned_) return;
+  if (doppler_) {
+    apply_doppler(ep);
+    if (!aligned_) return;
+  }
   const int used = r.code_used + r.phase_used;
   if (used == 0) {
     ++epoch_failures_["no usable GNSS observation (INS only)"];
@@ -374,6 +384,24 @@ void InsEstimator::apply_gnss(const ObsEpoch& ep) {
   for (int k = 0; k < kNumGnssSystems; ++k)
     if (r.phase_used_per_system[static_cast<size_t>(k)] > 0)
       sat_sum_[std::string(1, system_letter(static_cast<GnssSystem>(k)))] += r.phase_used_per_system[static_cast<size_t>(k)];
+}
+
+void InsEstimator::apply_doppler(const ObsEpoch& ep) {
+  const double dt = have_doppler_t_ ? ep.time - last_doppler_t_ : std::nan("");
+  have_doppler_t_ = true;
+  last_doppler_t_ = ep.time;
+  const DopplerEpochResult r =
+      doppler_->update(state_, nav_, n_, opt_.p_b_antenna_m, w_ib_b_, ep, *gnss_.broadcast, opt_.signals, dt);
+  if (r.outcome == UpdateOutcome::Applied) {
+    record("doppler", r.outcome, r.nis, r.dof);
+    fold("doppler");
+  } else if (r.outcome == UpdateOutcome::RejectedChiSquare) {
+    record("doppler", r.outcome, r.nis, r.dof);  // the epoch (most rows failed): the state as before
+  } else if (r.outcome == UpdateOutcome::RejectedMissingBlock) {
+    record("doppler", r.outcome, 0.0, 0);
+  } else {
+    record_skip("doppler", "no usable Doppler");
+  }
 }
 
 void InsEstimator::vehicle_updates(const ImuRecord& raw) {
@@ -437,6 +465,8 @@ EstimatorStats InsEstimator::stats() const {
   s.rejections = rejections_;
   if (ppp_)
     for (const auto& kv : ppp_->rejections()) s.rejections[kv.first] += kv.second;
+  if (doppler_)
+    for (const auto& kv : doppler_->rejections()) s.rejections[kv.first] += kv.second;
   s.solutions = solutions_;
   for (const auto& kv : sat_sum_) s.mean_sats_per_system[kv.first] = gnss_solutions_ ? kv.second / gnss_solutions_ : 0.0;
   s.warnings = warnings_;

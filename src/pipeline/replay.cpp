@@ -49,6 +49,7 @@ InsEstimatorOptions ins_options(const RunConfig& cfg) {
   o.spp = cfg.spp;
   o.ppp = cfg.ppp;
   o.doppler = cfg.doppler;
+  o.doppler_update = cfg.doppler_update;
   o.lc = cfg.lc;
   o.vehicle = cfg.vehicle;
   o.p_b_antenna_m = cfg.extrinsics.p_b_antenna_m;

@@ -81,6 +81,8 @@ RunConfig RunConfig::load(Config& cfg) {
   cfg.get_positive("doppler.velocity_sigma_m_s", rc.doppler.doppler_sigma_m_s);
   cfg.get_positive("doppler.outlier_sigma_factor", rc.doppler.outlier_sigma_factor);
   rc.doppler.elevation_mask_deg = rc.spp.elevation_mask_deg;
+  rc.doppler_update.load(cfg);
+  rc.doppler_update.elevation_mask_deg = rc.ppp.elevation_mask_deg;
   cfg.require_all_used();
   return rc;
 }

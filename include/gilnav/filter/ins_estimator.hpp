@@ -7,7 +7,9 @@
 //
 // Modes:
 //   ppp_ins  tightly coupled PPP/INS: ionosphere-free code and phase of each epoch (PppUpdater) at the
-//            antenna through the lever arm and the attitude (GIL eq. 11-13);
+//            antenna through the lever arm and the attitude (GIL eq. 11-13), then (doppler.enabled)
+//            the first-band Doppler of the same epoch (DopplerUpdater, broadcast orbits; its clock
+//            drift block folded after every update, restarted with the filter);
 //   lc_ins   loosely coupled: position (and velocity) fixes of another GNSS solution (PositionUpdater);
 //   ins_only GNSS only for the alignment, then free inertial navigation.
 // In every mode, from config: zero-velocity and zero-rate updates at rest, non-holonomic constraints
@@ -32,6 +34,7 @@
 #include <string>
 #include <vector>
 
+#include "gilnav/filter/doppler_updater.hpp"
 #include "gilnav/filter/ekf_state.hpp"
 #include "gilnav/filter/estimator.hpp"
 #include "gilnav/filter/position_updater.hpp"
@@ -68,7 +71,8 @@ struct InsEstimatorOptions {
   SignalPriorities signals;
   SppOptions spp;
   PppOptions ppp;
-  DopplerVelocityOptions doppler;
+  DopplerVelocityOptions doppler;       // least-squares Doppler velocity (alignment, heading)
+  DopplerUpdateOptions doppler_update;  // the Doppler update of ppp_ins (elevation mask: ppp's)
   PositionUpdateOptions lc;
   VehicleConstraintOptions vehicle;
   Eigen::Vector3d p_b_antenna_m = Eigen::Vector3d::Zero();  // IMU -> antenna reference point, body FRD
@@ -109,6 +113,7 @@ class InsEstimator final : public Estimator {
   void propagate(const ImuRecord& raw_part);
   void apply(const Pending& m);
   void apply_gnss(const ObsEpoch& ep);
+  void apply_doppler(const ObsEpoch& ep);
   void apply_fix(const PositionFix& fix);
   void vehicle_updates(const ImuRecord& raw);
   // Folds the INS part of dx into the nominal state (the updaters fold their own), checks P.
@@ -154,6 +159,9 @@ class InsEstimator final : public Estimator {
   std::unique_ptr<PppUpdater> ppp_;
   bool ppp_started_ = false;
   GpsTime last_gnss_t_;
+  std::unique_ptr<DopplerUpdater> doppler_;  // ppp_ins with doppler.enabled
+  bool have_doppler_t_ = false;
+  GpsTime last_doppler_t_;
   PositionUpdater lc_;
   VehicleConstraints vehicle_;
   SppSolution spp_sol_;

@@ -13,6 +13,7 @@
 #include "gilnav/filter/ppp_filter.hpp"
 #include "gilnav/filter/spp.hpp"
 #include "gilnav/filter/vehicle_constraints.hpp"
+#include "gilnav/filter/doppler_updater.hpp"
 #include "gilnav/gnss/doppler_velocity.hpp"
 #include "gilnav/gnss/ephemeris.hpp"
 #include "gilnav/gnss/signal_selection.hpp"
@@ -84,6 +85,7 @@ struct RunConfig {
   PositionUpdateOptions lc;
   VehicleConstraintOptions vehicle;
   DopplerVelocityOptions doppler;
+  DopplerUpdateOptions doppler_update;
   ImuInputOptions imu;
 
   // Reads every module's section and rejects unknown keys. Throws ConfigError naming key and file:line.
