@@ -66,13 +66,6 @@ namespace {
 
 constexpr double kEarthRadiusIonoRatio = 6371.0 / (6371.0 + 350.0);
 
-// C/N0 of the S observation on the band and attribute of `code` [dB-Hz]; 0 when absent.
-double signal_strength_dbhz(const ObsEpoch& epoch, const SatObs& so, const ObsCode& code) {
-  for (const ObsSignal* s = epoch.begin(so); s != epoch.end(so); ++s)
-    if (s->code.type == 'S' && s->code.band == code.band && s->code.attr == code.attr) return s->value;
-  return 0.0;
-}
-
 }  // namespace
 
 SppSolver::SppSolver(const SppOptions& opt, const SignalPriorities& signals, const SatelliteSource& source,
@@ -104,7 +97,7 @@ SppSolution SppSolver::solve(const ObsEpoch& epoch, const Eigen::Vector3d* prior
     }
     Meas m;
     m.sat = so.sat;
-    m.cn0_dbhz = signal_strength_dbhz(epoch, so, sig.code1->code);
+    m.cn0_dbhz = code_cn0_dbhz(epoch, so, sig.code1->code);
     out.cn0_dbhz = m.cn0_dbhz;
     if (opt_.cn0_mask_dbhz > 0.0 && m.cn0_dbhz > 0.0 && m.cn0_dbhz < opt_.cn0_mask_dbhz) {
       out.rejected = "cn0";

@@ -1,5 +1,7 @@
 #include "gilnav/gnss/satellite_source.hpp"
 
+#include <cmath>
+
 #include "gilnav/gnss/ephemeris.hpp"
 #include "gilnav/gnss/precise_clock.hpp"
 #include "gilnav/gnss/precise_orbit.hpp"
@@ -49,6 +51,8 @@ std::optional<SatelliteState> PreciseSatelliteSource::state(const SatId& sat, co
 
 std::optional<SatelliteState> state_at_transmission(const SatelliteSource& src, const SatId& sat, const GpsTime& t_rx,
                                                     double pseudorange_m, GpsTime* t_tx) {
+  // A pseudorange of a receiver on Earth is below 1e8 m (GEO: 4e7 m); NaN or absurd: no state.
+  if (!(std::abs(pseudorange_m) < 1e8)) return std::nullopt;
   GpsTime t = t_rx - pseudorange_m / kSpeedOfLightMps;
   std::optional<SatelliteState> s;
   for (int i = 0; i < 2; ++i) {

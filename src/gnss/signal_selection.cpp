@@ -1,5 +1,7 @@
 #include "gilnav/gnss/signal_selection.hpp"
 
+#include <cmath>
+
 #include "gilnav/core/config.hpp"
 #include "gilnav/core/error.hpp"
 
@@ -15,7 +17,7 @@ std::vector<ObsCode> codes(std::initializer_list<const char*> l) {
 const ObsSignal* pick(const ObsEpoch& ep, const SatObs& s, const std::vector<ObsCode>& prio) {
   for (const ObsCode& c : prio)
     for (const ObsSignal* o = ep.begin(s); o != ep.end(s); ++o)
-      if (o->code == c && o->value != 0.0) return o;
+      if (o->code == c && o->value != 0.0 && std::isfinite(o->value)) return o;
   return nullptr;
 }
 
@@ -23,7 +25,7 @@ const ObsSignal* pick_phase(const ObsEpoch& ep, const SatObs& s, const ObsSignal
   if (code) {
     const ObsCode same('L', code->code.band, code->code.attr);
     for (const ObsSignal* o = ep.begin(s); o != ep.end(s); ++o)
-      if (o->code == same && o->value != 0.0) return o;
+      if (o->code == same && o->value != 0.0 && std::isfinite(o->value)) return o;
   }
   return pick(ep, s, b.phases);
 }
@@ -86,7 +88,7 @@ SelectedSignals select_signals(const ObsEpoch& epoch, const SatObs& sat, const S
 
 double code_cn0_dbhz(const ObsEpoch& epoch, const SatObs& so, const ObsCode& code) {
   for (const ObsSignal* s = epoch.begin(so); s != epoch.end(so); ++s)
-    if (s->code.type == 'S' && s->code.band == code.band && s->code.attr == code.attr) return s->value;
+    if (s->code.type == 'S' && s->code.band == code.band && s->code.attr == code.attr) return std::isfinite(s->value) ? s->value : 0.0;
   return 0.0;
 }
 
