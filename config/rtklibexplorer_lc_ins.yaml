@@ -40,6 +40,10 @@ ins:
 lc:
   min_sigma_m: 0.02
   min_velocity_sigma_m_s: 0.05
+  # The .pos velocities (sdve/sdvn/sdvu 0.03-0.075 m/s) differ from the positions' own rate by
+  # 0.16 m/s RMS over the moving epochs: their sigmas are about three times too small. At 1.5-2x the
+  # filter rejects dozens of them and resets; at 3x none (full-GNSS 2D RMS 6.5 cm).
+  velocity_sigma_scale: 3
 zupt:
   zaru_sigma_deg_s: 0.3
 nhc:
