@@ -295,6 +295,18 @@ void EkfState::add_process_noise(int column, int size, double variance_per_state
   for (int k = column; k < column + size; ++k) P_(k, k) += variance_per_state;
 }
 
+namespace {
+
+// T = Phi * P_rows (k x n), Pkk = T(:, s:s+k) * Phi' with k fixed at compile time.
+template <int K, typename PRows, typename TOut, typename POut>
+void propagate_rows_fixed(const Eigen::Ref<const Eigen::MatrixXd>& Phi, const PRows& P_rows, int s, TOut& T, POut& Pkk) {
+  const Eigen::Matrix<double, K, K> Ph = Phi;
+  T.noalias() = Ph.lazyProduct(P_rows);
+  Pkk.noalias() = T.middleCols(s, K).lazyProduct(Ph.transpose());
+}
+
+}  // namespace
+
 void EkfState::propagate_block(const BlockKey& key, const Eigen::Ref<const Eigen::MatrixXd>& Phi,
                                const Eigen::Ref<const Eigen::MatrixXd>& Q) {
   const StateBlock* b = block(key);
@@ -305,9 +317,16 @@ void EkfState::propagate_block(const BlockKey& key, const Eigen::Ref<const Eigen
   ensure(T_, k, n_);
   ensure(W_, k, k);
   auto T = T_.topLeftCorner(k, n_);
-  T.noalias() = Phi * P_.block(s, 0, k, n_);  // rows of the block times Phi
   auto Pkk = W_.topLeftCorner(k, k);
-  Pkk.noalias() = T.middleCols(s, k) * Phi.transpose();
+  // The 15-state INS block gets fixed-size, coefficient-based products: a general matrix product
+  // packs its operands first, which costs about as much as the product at this size (BM_InsFilterStep/15
+  // at 50 states: propagate_block 9.8 -> 7.1 us).
+  if (k == 15) {  // the INS error state
+    propagate_rows_fixed<15>(Phi, P_.block(s, 0, k, n_), s, T, Pkk);
+  } else {  // (21 with scale factors: the lazy product measured slower than the general one)
+    T.noalias() = Phi * P_.block(s, 0, k, n_);  // rows of the block times Phi
+    Pkk.noalias() = T.middleCols(s, k) * Phi.transpose();
+  }
   Pkk += Q;
   P_.block(s, 0, k, n_) = T;
   P_.block(0, s, n_, k) = T.transpose();

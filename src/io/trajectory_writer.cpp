@@ -1,5 +1,8 @@
 #include "gilnav/io/trajectory_writer.hpp"
 
+#include <charconv>
+#include <string_view>
+
 #include <Eigen/Geometry>
 
 #include "gilnav/core/error.hpp"
@@ -53,42 +56,112 @@ void TrajectoryStreamWriter::start_enu(const Eigen::Vector3d& o) {
   }
 }
 
+namespace {
+
+// One output line, formatted with std::to_chars (the exact, correctly rounded digits of printf's
+// "%.Nf", at a fraction of its cost: printf's conversion was a third of a 100 Hz INS replay).
+class Line {
+ public:
+  void fixed(double v, int precision) {
+    const auto r = std::to_chars(p_, end(), v, std::chars_format::fixed, precision);
+    if (r.ec == std::errc()) p_ = r.ptr;
+  }
+  void integer(int v) {
+    const auto r = std::to_chars(p_, end(), v);
+    if (r.ec == std::errc()) p_ = r.ptr;
+  }
+  void ch(char c) {
+    if (p_ < end()) *p_++ = c;
+  }
+  void text(std::string_view t) {
+    for (char c : t) ch(c);
+  }
+  // sep, then the three values (or three empty cells).
+  void triple(const std::optional<Eigen::Vector3d>& v, double scale, int precision) {
+    if (!v) {
+      text(",,,");
+      return;
+    }
+    for (int i = 0; i < 3; ++i) {
+      ch(',');
+      fixed((*v)[i] * scale, precision);
+    }
+  }
+  std::string_view view() const { return std::string_view(buf_, static_cast<size_t>(p_ - buf_)); }
+
+ private:
+  char* end() { return buf_ + sizeof(buf_); }
+  char buf_[1024];
+  char* p_ = buf_;
+};
+
+}  // namespace
+
 void TrajectoryStreamWriter::write(const TrajectoryEpoch& e) {
   if (!f_) throw Error(path_ + ": write after close");
+  Line l;
   if (format_ == Format::Csv) {
     const Geodetic g = geodetic_from_ecef(e.p_ecef);
-    f_->printf("%d,%.6f,%.4f,%.4f,%.4f,%.9f,%.9f,%.4f", e.t.week(), e.t.tow(), e.p_ecef.x(), e.p_ecef.y(), e.p_ecef.z(),
-               g.lat * kRadToDeg, g.lon * kRadToDeg, g.h);
-    auto triple = [&](bool col, const std::optional<Eigen::Vector3d>& v, double scale, const char* fmt) {
-      if (!col) return;
-      if (v) f_->printf(fmt, v->x() * scale, v->y() * scale, v->z() * scale);
-      else f_->write(",,,");
-    };
-    triple(cols_.velocity, e.v_ecef, 1.0, ",%.4f,%.4f,%.4f");
-    if (cols_.attitude) {
-      if (e.attitude)
-        f_->printf(",%.5f,%.5f,%.5f", e.attitude->roll * kRadToDeg, e.attitude->pitch * kRadToDeg, e.attitude->heading * kRadToDeg);
-      else
-        f_->write(",,,");
+    l.integer(e.t.week());
+    l.ch(',');
+    l.fixed(e.t.tow(), 6);
+    for (int i = 0; i < 3; ++i) {
+      l.ch(',');
+      l.fixed(e.p_ecef[i], 4);
     }
-    triple(cols_.sd_position, e.sd_enu, 1.0, ",%.4f,%.4f,%.4f");
-    triple(cols_.sd_velocity, e.sd_v_enu, 1.0, ",%.4f,%.4f,%.4f");
-    triple(cols_.sd_attitude, e.sd_att, kRadToDeg, ",%.5f,%.5f,%.5f");
-    if (e.status == SolutionStatus::Unknown)
-      f_->printf(",,%d\n", e.num_sats);
-    else
-      f_->printf(",%d,%d\n", static_cast<int>(e.status), e.num_sats);
+    l.ch(',');
+    l.fixed(g.lat * kRadToDeg, 9);
+    l.ch(',');
+    l.fixed(g.lon * kRadToDeg, 9);
+    l.ch(',');
+    l.fixed(g.h, 4);
+    if (cols_.velocity) l.triple(e.v_ecef, 1.0, 4);
+    if (cols_.attitude) {
+      std::optional<Eigen::Vector3d> a;
+      if (e.attitude) a = Eigen::Vector3d(e.attitude->roll, e.attitude->pitch, e.attitude->heading);
+      l.triple(a, kRadToDeg, 5);
+    }
+    if (cols_.sd_position) l.triple(e.sd_enu, 1.0, 4);
+    if (cols_.sd_velocity) l.triple(e.sd_v_enu, 1.0, 4);
+    if (cols_.sd_attitude) l.triple(e.sd_att, kRadToDeg, 5);
+    l.ch(',');
+    if (e.status != SolutionStatus::Unknown) l.integer(static_cast<int>(e.status));
+    l.ch(',');
+    l.integer(e.num_sats);
+    l.ch('\n');
+    f_->write(l.view());
   } else {
     if (!origin_) start_enu(e.p_ecef);
     const Eigen::Vector3d p = R_enu0_ecef_ * (e.p_ecef - *origin_);
     const Eigen::Matrix3d R = R_enu0_body(e, *origin_);
     if (format_ == Format::Tum) {
       const Eigen::Quaterniond q(R);
-      f_->printf("%.6f %.4f %.4f %.4f %.9f %.9f %.9f %.9f\n", e.t.to_double(), p.x(), p.y(), p.z(), q.x(), q.y(), q.z(), q.w());
+      l.fixed(e.t.to_double(), 6);
+      for (int i = 0; i < 3; ++i) {
+        l.ch(' ');
+        l.fixed(p[i], 4);
+      }
+      for (double c : {q.x(), q.y(), q.z(), q.w()}) {
+        l.ch(' ');
+        l.fixed(c, 9);
+      }
+      l.ch('\n');
+      f_->write(l.view());
     } else {
-      f_->printf("%.9f %.9f %.9f %.4f %.9f %.9f %.9f %.4f %.9f %.9f %.9f %.4f\n", R(0, 0), R(0, 1), R(0, 2), p.x(), R(1, 0), R(1, 1),
-                 R(1, 2), p.y(), R(2, 0), R(2, 1), R(2, 2), p.z());
-      ft_->printf("%.6f\n", e.t.to_double());
+      for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) {
+          if (r || c) l.ch(' ');
+          l.fixed(R(r, c), 9);
+        }
+        l.ch(' ');
+        l.fixed(p[r], 4);
+      }
+      l.ch('\n');
+      f_->write(l.view());
+      Line lt;
+      lt.fixed(e.t.to_double(), 6);
+      lt.ch('\n');
+      ft_->write(lt.view());
     }
   }
   ++rows_;
