@@ -380,20 +380,6 @@ NavState nav_from_truth(const TrajectoryEpoch& e) {
   return s;
 }
 
-InsEstimatorOptions estimator_options(const RunConfig& rc) {
-  InsEstimatorOptions o;  // as pipeline/replay.cpp fills it
-  o.mode = rc.run.mode;
-  o.ins = rc.ins;
-  o.filter = rc.filter;
-  o.signals = rc.signals;
-  o.spp = rc.spp;
-  o.ppp = rc.ppp;
-  o.doppler = rc.doppler;
-  o.lc = rc.lc;
-  o.vehicle = rc.vehicle;
-  o.p_b_antenna_m = rc.extrinsics.p_b_antenna_m;
-  return o;
-}
 
 // ---------------------------------------------------------------------------------------------------
 // The estimator on a whole simulated drive.
@@ -493,7 +479,7 @@ void estimator_drive(benchmark::State& state, bool ppp_ins) {
   gnss.antennas = ld.products.antennas.get();
   gnss.biases = ld.products.biases.get();
   gnss.header = ld.header.get();
-  const InsEstimatorOptions opt = estimator_options(ld.rc);
+  const InsEstimatorOptions opt = ins_estimator_options(ld.rc);
   const std::string out = temp_base() + "/estimator_out";
   long solutions = 0;
   EstimatorStats st;

@@ -57,20 +57,6 @@ const Drive& drive() {
   return *d;
 }
 
-InsEstimatorOptions options(const RunConfig& rc) {
-  InsEstimatorOptions o;  // as pipeline/replay.cpp fills it
-  o.mode = rc.run.mode;
-  o.ins = rc.ins;
-  o.filter = rc.filter;
-  o.signals = rc.signals;
-  o.spp = rc.spp;
-  o.ppp = rc.ppp;
-  o.doppler = rc.doppler;
-  o.lc = rc.lc;
-  o.vehicle = rc.vehicle;
-  o.p_b_antenna_m = rc.extrinsics.p_b_antenna_m;
-  return o;
-}
 
 struct Sink : SolutionSink {
   int n = 0, nonfinite = 0, ppp = 0;
@@ -117,9 +103,9 @@ TEST(PppInsEstimator, OlderAndNonFiniteEpochsAreRejectedAndCounted) {
   const Drive& dr = drive();
   ASSERT_GT(dr.epochs.size(), 60u);
   Sink clean_sink;
-  const EstimatorStats clean = run(options(dr.rc), clean_sink, [](InsEstimator&, size_t) {});
+  const EstimatorStats clean = run(ins_estimator_options(dr.rc), clean_sink, [](InsEstimator&, size_t) {});
   Sink sink;
-  const EstimatorStats st = run(options(dr.rc), sink, [&](InsEstimator& est, size_t j) {
+  const EstimatorStats st = run(ins_estimator_options(dr.rc), sink, [&](InsEstimator& est, size_t j) {
     if (j == 40) est.feed(dr.epochs[30]);  // ten seconds late
     if (j == 50) {                          // every observation of a copy NaN
       ObsEpoch bad = dr.epochs[j];
@@ -139,7 +125,7 @@ TEST(PppInsEstimator, OlderAndNonFiniteEpochsAreRejectedAndCounted) {
 
 TEST(PppInsEstimator, MoreSatellitesThanTheStateHasRoomFor) {
   const Drive& dr = drive();
-  InsEstimatorOptions o = options(dr.rc);
+  InsEstimatorOptions o = ins_estimator_options(dr.rc);
   o.filter.max_ambiguities = 4;  // the simulated sky has 15-20 G+E satellites
   Sink sink;
   const EstimatorStats st = run(o, sink, [](InsEstimator&, size_t) {});

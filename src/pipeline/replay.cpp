@@ -40,22 +40,6 @@ class WriterSink final : public SolutionSink {
   int rows = 0;
 };
 
-InsEstimatorOptions ins_options(const RunConfig& cfg) {
-  InsEstimatorOptions o;
-  o.mode = cfg.run.mode;
-  o.ins = cfg.ins;
-  o.filter = cfg.filter;
-  o.signals = cfg.signals;
-  o.spp = cfg.spp;
-  o.ppp = cfg.ppp;
-  o.doppler = cfg.doppler;
-  o.doppler_update = cfg.doppler_update;
-  o.lc = cfg.lc;
-  o.vehicle = cfg.vehicle;
-  o.p_b_antenna_m = cfg.extrinsics.p_b_antenna_m;
-  return o;
-}
-
 // updates.csv: one line per update (output.update_log).
 class UpdateLog final : public UpdateListener {
  public:
@@ -144,7 +128,7 @@ void Replay::make_estimator() {
     g.biases = products->biases.get();
   }
   if (reader) g.header = &reader->header();
-  est = std::make_unique<InsEstimator>(ins_options(cfg), g);
+  est = std::make_unique<InsEstimator>(ins_estimator_options(cfg), g);
 }
 
 void Replay::open_writers() {

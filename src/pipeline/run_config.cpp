@@ -87,4 +87,20 @@ RunConfig RunConfig::load(Config& cfg) {
   return rc;
 }
 
+InsEstimatorOptions ins_estimator_options(const RunConfig& cfg) {
+  InsEstimatorOptions o;
+  o.mode = cfg.run.mode;
+  o.ins = cfg.ins;
+  o.filter = cfg.filter;
+  o.signals = cfg.signals;
+  o.spp = cfg.spp;
+  o.ppp = cfg.ppp;
+  o.doppler = cfg.doppler;
+  o.doppler_update = cfg.doppler_update;
+  o.lc = cfg.lc;
+  o.vehicle = cfg.vehicle;
+  o.p_b_antenna_m = cfg.extrinsics.p_b_antenna_m;
+  return o;
+}
+
 }  // namespace gilnav

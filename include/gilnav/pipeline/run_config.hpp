@@ -92,4 +92,8 @@ struct RunConfig {
   static RunConfig load(Config& cfg);
 };
 
+// The options of the INS estimator (modes ppp_ins, lc_ins, ins_only) from a run's configuration, as
+// `gilnav replay` builds it (also for tests and benchmarks that feed an InsEstimator themselves).
+InsEstimatorOptions ins_estimator_options(const RunConfig& cfg);
+
 }  // namespace gilnav
