@@ -19,6 +19,13 @@ endif()
 
 option(GILNAV_BUILD_TESTS "Build the unit tests" ON)
 option(GILNAV_BUILD_BENCH "Build the Google Benchmark programs" ON)
+# AddressSanitizer + UndefinedBehaviorSanitizer for everything built here (library, CLI, tests, benchmarks);
+# any undefined behaviour aborts instead of printing and going on. scripts/sanitize.sh uses it.
+option(GILNAV_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+if(GILNAV_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
