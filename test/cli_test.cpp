@@ -17,11 +17,14 @@ TEST(Cli, UnknownConfigKeyFailsNamingKeyAndFile) {
   const auto d = temp_dir("cli_cfg");
   const std::string cfg = write_file(d / "c.yaml", "eval:\n  skip_s: 5\n  convergence_threshold_m: [0.1]\n");
   const RunResult r = run(kCli + " config --config " + cfg);
-  EXPECT_NE(r.status, 0);
+  EXPECT_EQ(r.status, 1) << r.out;
   EXPECT_NE(r.out.find("c.yaml:3"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("eval.convergence_threshold_m"), std::string::npos) << r.out;
-  const RunResult ok = run(kCli + " config --config " + cfg + " --set eval.skip_s=7 2>&1 | head -0; " + kCli +
-                           " config --set eval.skip_s=7");
+  // A --set does not rescue a file with an unknown key; without the file the same --set works.
+  const RunResult still_bad = run(kCli + " config --config " + cfg + " --set eval.skip_s=7");
+  EXPECT_EQ(still_bad.status, 1) << still_bad.out;
+  EXPECT_NE(still_bad.out.find("eval.convergence_threshold_m"), std::string::npos) << still_bad.out;
+  const RunResult ok = run(kCli + " config --set eval.skip_s=7");
   EXPECT_EQ(ok.status, 0) << ok.out;
   EXPECT_NE(ok.out.find("skip_s: 7"), std::string::npos) << ok.out;
 }
@@ -49,9 +52,16 @@ TEST(Cli, BadTrajectoryFilesFailCleanly) {
   const RunResult ok = run(kCli + " eval --truth-xyz " + kEsbc + " --est " + good + " --json");
   EXPECT_EQ(ok.status, 0) << ok.out;
   EXPECT_EQ(nlohmann::json::parse(ok.out)["epochs"], 1);
-  EXPECT_NE(run(kCli + " eval --est " + good).status, 0);                  // no truth
-  EXPECT_NE(run(kCli + " eval --truth-xyz 1,2 --est " + good).status, 0);  // malformed point
-  EXPECT_NE(run(kCli + " eval --truth-xyz " + kEsbc + " --est " + good + " --from abc").status, 0);
+  const std::pair<std::string, std::string> bad_args[] = {
+      {" eval --est " + good, "--truth"},                                   // no truth
+      {" eval --truth-xyz 1,2 --est " + good, "--truth-xyz"},               // malformed point
+      {" eval --truth-xyz " + kEsbc + " --est " + good + " --from abc", "--from"},
+  };
+  for (const auto& [args, expect] : bad_args) {
+    const RunResult b = run(kCli + args);
+    EXPECT_EQ(b.status, 1) << args << ": " << b.out;
+    EXPECT_NE(b.out.find(expect), std::string::npos) << args << ": " << b.out;
+  }
 }
 
 // RTKLIB's PPP-kinematic G+E solution of ESBC scored by gilnav eval reproduces the table of

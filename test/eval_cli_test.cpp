@@ -127,6 +127,7 @@ TEST(EvalCli, NonFiniteOrHugeValuesFailNamingFileAndLine) {
       const RunResult r = run("( " + cmd + " 2>/dev/null )");  // stdout only
       const RunResult e = run(cmd);
       EXPECT_EQ(r.status, 1) << c.name << ": " << e.out;
+      EXPECT_EQ(e.status, 1) << c.name << ": " << e.out;
       EXPECT_EQ(r.out, "") << c.name;
       EXPECT_NE(e.out.find(c.expect), std::string::npos) << c.name << ": " << e.out;
     }

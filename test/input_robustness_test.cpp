@@ -265,7 +265,7 @@ TEST(InputRobustness, CliObsStatsAndReplayWithNonUtf8Input) {
   const test::RunResult r = test::run(kCli + " replay --set input.obs=" + obs + " --set input.nav=[" +
                                       source("test/data/nav/rinex3_mixed.rnx") + "] --mode spp --out " + out +
                                       " --config " + source("config/default.yaml"));
-  EXPECT_NE(r.status, 3) << r.out;
+  EXPECT_EQ(r.status, 1) << r.out;
   EXPECT_EQ(r.out.find("internal error"), std::string::npos) << r.out;
   const auto j = nlohmann::json::parse(read_file(out + "/summary.json"));
   EXPECT_TRUE(j["error"].is_null());

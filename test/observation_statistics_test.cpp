@@ -320,7 +320,9 @@ TEST(ObsStatsCli, BadInputFailsNamingTheFile) {
   const test::RunResult s = test::run(kCli + " obsstats --obs " + write_hand_file("obsstats_bad_sys") + " --systems GQ");
   EXPECT_EQ(s.status, 1) << s.out;
   EXPECT_NE(s.out.find("'Q'"), std::string::npos) << s.out;
-  EXPECT_NE(test::run(kCli + " obsstats").status, 0);  // --obs required
+  const test::RunResult none = test::run(kCli + " obsstats");  // --obs required (CLI11's own exit status)
+  EXPECT_NE(none.status, 0) << none.out;
+  EXPECT_NE(none.out.find("--obs is required"), std::string::npos) << none.out;
 }
 
 }  // namespace
