@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <fstream>
 #include <vector>
 
@@ -111,8 +112,10 @@ TEST(EsbcDamagedNav, OneBadRecordNeverCostsTheEpoch) {
                                     ": G02 record (toe 2020-06-25 00:00:00) removed: 2 of its 2 neighbouring records"));
   EXPECT_EQ(bad.warnings_total, clean.warnings_total + 2);
   // Without G02 and with E01's F/NAV record the solutions stay as good as the clean ones.
-  EXPECT_LT(max_error_3d(dir / "clean"), 3.0);
-  EXPECT_LT(max_error_3d(dir / "damaged"), 3.0);
+  const double e_clean = max_error_3d(dir / "clean"), e_bad = max_error_3d(dir / "damaged");
+  std::printf("ESBC SPP over 66 epochs, max 3D error: clean nav %.3f m, damaged nav %.3f m\n", e_clean, e_bad);
+  EXPECT_LT(e_clean, 1.45);  // measured 1.267 m with either file
+  EXPECT_LT(e_bad, 1.45);
   std::filesystem::remove_all(dir);
 }
 

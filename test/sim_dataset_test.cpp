@@ -180,7 +180,7 @@ TEST(SimDataset, ShippedScenariosDeliverTheirRealism) {
   EXPECT_NEAR(tun.epochs_lt4_received_share * 151.0, 60.0, 6.0);
 }
 
-// Replay of a dataset: SPP on open_sky lands within a metre or two of the IMU-point truth (the
+// Replay of a dataset: SPP on open_sky lands within about half a metre of the IMU-point truth (the
 // vertical lever arm applied), and eval scores it against DIR/truth.csv.
 TEST(SimDataset, ReplayDatasetAndEvaluate) {
   const fs::path dir = test::temp_dir("sim_replay"), out = dir / "spp";
@@ -194,8 +194,8 @@ TEST(SimDataset, ReplayDatasetAndEvaluate) {
   const double h_rms = j["rms_2d"].get<double>(), u_mean = j["mean_enu"][2].get<double>();
   std::printf("gilnav SPP on open_sky: H RMS %.2f m, U mean %+.2f m, %d epochs\n", h_rms, u_mean, j["epochs"].get<int>());
   EXPECT_EQ(j["epochs"].get<int>(), 91);
-  EXPECT_LT(h_rms, 1.5);
-  EXPECT_LT(std::abs(u_mean), 1.0);  // without the 1.2 m lever arm this would be about +1.2 m
+  EXPECT_LT(h_rms, 0.60);            // measured 0.53 m
+  EXPECT_LT(std::abs(u_mean), 0.35);  // measured +0.29 m; without the 1.2 m lever arm about 1.2 m more
   fs::remove_all(dir);
 }
 

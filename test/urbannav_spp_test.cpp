@@ -5,6 +5,7 @@
 // reaches (523 epochs, 4.88 m, 25.3 m) and are all better than RTKLIB.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <string>
 
@@ -41,6 +42,8 @@ TEST(UrbanNavSpp, BeatsRtklibOnTheTstCanyon) {
   eo.time_tolerance_s = 0.01;  // receiver epochs are 5 ms past the whole second of the truth
   const EvalResult r = evaluate(truth, read_trajectory_csv((out / "trajectory.csv").string()), eo);
 
+  std::printf("UrbanNav TST SPP: %d of %d epochs solved, %d scored, 2D mean %.3f m, max %.3f m\n", sum.epochs_solved,
+              sum.epochs_read, r.epochs, r.h.mean, r.h.max);
   EXPECT_EQ(r.epochs, sum.epochs_solved);  // every solution associates with a truth epoch
   EXPECT_GE(r.epochs, 500);
   EXPECT_LE(r.h.mean, 5.2);
