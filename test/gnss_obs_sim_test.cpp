@@ -1157,12 +1157,21 @@ TEST(GnssObsSim, AllEffectsMatchTheProjectsPppModel) {
 // `gilnav replay --mode ppp_static` with every PPP model on (the dataset's ANTEX) is < 2 cm 3D after the
 // first hour, and without the solid tide model it is clearly worse. RTKLIB static PPP (tides, satellite
 // PCO, wind-up on; the dataset's ANTEX) on the same file converges too.
+// GILNAV_TEST_QUICK (sanitizer runs): 1 h, scored over the second half hour. Measured (release build):
+//   full  2 h, 2nd hour:      3D RMS / max all models 4.2 / 8.1 mm, no tide 71.4 mm RMS, no satellite antenna
+//                             64.8 mm, no wind-up 19.4 mm (4.7x); RTKLIB 0.078 m at 1 h, 0.055 m at 2 h (the ratio bounds are
+//                             the acceptance criteria, the 2 cm max the acceptance bound).
+//   quick 1 h, 2nd half hour: all models 8.9 / 17.1 mm, no tide 70.7 mm, no satellite antenna 79.2 mm, no
+//                             wind-up 12.9 mm (1.44x); RTKLIB 0.051 m at 30 min, 0.078 m at the end.
 TEST(GnssObsSim, DatasetPppWithAllEffectsAndAllModels) {
   namespace fs = std::filesystem;
   const std::string cli = GILNAV_CLI;
+  const bool quick = test::quick();
+  const int duration_s = quick ? 3600 : 7200;
   const fs::path dir = test::temp_dir("gnss_obs_sim_effects");
   const std::string ds = (dir / "ds").string();
-  const auto sim = test::run("'" + cli + "' sim --scenario open_sky --set scenario.duration_s=7200 --set lidar.enabled=false"
+  const auto sim = test::run("'" + cli + "' sim --scenario open_sky --set scenario.duration_s=" +
+                             std::to_string(duration_s) + " --set lidar.enabled=false"
                              " --set gnss.interval_s=30 --set imu.rate_hz=10 --out '" + ds + "'");
   ASSERT_EQ(sim.status, 0) << sim.out;
   ASSERT_TRUE(fs::is_regular_file(fs::path(ds) / "gnss/satellites.atx"));
@@ -1185,7 +1194,8 @@ TEST(GnssObsSim, DatasetPppWithAllEffectsAndAllModels) {
     const auto r = test::run("'" + cli + "' replay --dataset '" + ds + "' --mode ppp_static --set input.obs='" + ds +
                              "/gnss/base.obs' --set 'extrinsics.p_b_antenna_m=[0,0,0]' " + extra + " --out '" + out + "'");
     EXPECT_EQ(r.status, 0) << r.out;
-    const auto e = test::run("'" + cli + "' eval --json --skip 3600 --truth-xyz " + truth + " --est '" + out + "/trajectory.csv'");
+    const auto e = test::run("'" + cli + "' eval --json --skip " + std::to_string(duration_s / 2) + " --truth-xyz " + truth +
+                             " --est '" + out + "/trajectory.csv'");
     EXPECT_EQ(e.status, 0) << e.out;
     const auto j = nlohmann::json::parse(e.out.substr(e.out.find('{')));
     return std::make_pair(j["rms_3d"].get<double>(), j["max_3d"].get<double>());
@@ -1194,14 +1204,14 @@ TEST(GnssObsSim, DatasetPppWithAllEffectsAndAllModels) {
   const auto no_tide = ppp("no_tide", "--set ppp.solid_tide=false");
   const auto no_pco = ppp("no_pco", "--set ppp.satellite_antenna=false");
   const auto no_wu = ppp("no_wu", "--set ppp.wind_up=false");
-  std::printf("PPP static base, 2nd hour 3D RMS / max [m]: all models %.4f / %.4f, no tide %.4f / %.4f, no satellite "
-              "antenna %.4f / %.4f, no wind-up %.4f / %.4f\n", all.first, all.second, no_tide.first, no_tide.second,
+  std::printf("PPP static base (%d s), 2nd half 3D RMS / max [m]: all models %.4f / %.4f, no tide %.4f / %.4f, no satellite "
+              "antenna %.4f / %.4f, no wind-up %.4f / %.4f\n", duration_s, all.first, all.second, no_tide.first, no_tide.second,
               no_pco.first, no_pco.second, no_wu.first, no_wu.second);
   EXPECT_LT(all.second, 0.02);
   EXPECT_GT(no_tide.first, 3.0 * all.first);
   EXPECT_GT(no_tide.first, 0.02);
   EXPECT_GT(no_pco.first, 3.0 * all.first);
-  EXPECT_GT(no_wu.first, 1.5 * all.first);
+  EXPECT_GT(no_wu.first, (quick ? 1.3 : 1.5) * all.first);  // wind-up grows with the geometry change
   if (test::run("command -v rnx2rtkp").status == 0) {
     const std::string conf = test::write_file(dir / "ppp.conf",
                                               "pos1-posmode       =ppp-static\n"
@@ -1222,10 +1232,10 @@ TEST(GnssObsSim, DatasetPppWithAllEffectsAndAllModels) {
                              "/gnss/nav.rnx' '" + ds + "/gnss/orbit.sp3' '" + ds + "/gnss/clock.clk' 2>/dev/null");
     ASSERT_EQ(r.status, 0) << r.out;
     const auto sol = read_xyz_pos(out);
-    ASSERT_GT(sol.size(), 200u);
-    const double e60 = (sol[120].second - base).norm(), e_end = (sol.back().second - base).norm();
-    std::printf("RTKLIB PPP (GPS, all effects, satellites.atx): %.3f m at 1 h, %.3f m at the end\n", e60, e_end);
-    EXPECT_LT(e60, 0.15);
+    ASSERT_GT(sol.size(), quick ? 100u : 200u);
+    const double e_mid = (sol[sol.size() / 2].second - base).norm(), e_end = (sol.back().second - base).norm();
+    std::printf("RTKLIB PPP (GPS, all effects, satellites.atx): %.3f m half way, %.3f m at the end\n", e_mid, e_end);
+    EXPECT_LT(e_mid, 0.15);
     EXPECT_LT(e_end, 0.15);
   }
   fs::remove_all(dir);

@@ -69,4 +69,11 @@ inline std::string join_lines(const std::vector<std::string>& w) {
 
 inline std::string shared_data(const std::string& rel) { return std::string(GILNAV_SHARED_DATA) + "/" + rel; }
 
+// True when GILNAV_TEST_QUICK is set to anything but "" or "0" (scripts/sanitize.sh sets it): the few long
+// simulator tests then run a smaller variant (shorter simulated span) with bounds measured for that variant.
+inline bool quick() {
+  const char* q = std::getenv("GILNAV_TEST_QUICK");
+  return q && *q && std::string(q) != "0";
+}
+
 }  // namespace gilnav::test
