@@ -1,6 +1,7 @@
 // InsEstimator in mode ppp_ins, in process, on a short simulated drive: bad GNSS input (an epoch older
 // than the filter time, an epoch with a NaN observation) and a state without room for every
-// satellite's ambiguity are handled (rejected and counted), and no solution is ever non-finite.
+// satellite's ambiguity are handled (rejected and counted), no solution is ever non-finite, and the
+// covariance stays finite, symmetric and positive semi-definite throughout.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,6 +10,8 @@
 #include <memory>
 #include <string>
 #include <vector>
+
+#include <Eigen/Eigenvalues>
 
 #include "gilnav/core/config.hpp"
 #include "gilnav/filter/ins_estimator.hpp"
@@ -60,6 +63,9 @@ const Drive& drive() {
 
 struct Sink : SolutionSink {
   int n = 0, nonfinite = 0, ppp = 0;
+  int unhealthy = 0;      // IMU samples after which P was not finite and symmetric with a non-negative diagonal
+  int not_psd = 0;        // GNSS epochs before which P had a clearly negative eigenvalue
+  int psd_checks = 0;
   void publish(const TrajectoryEpoch& e) override {
     ++n;
     if (!e.p_ecef.allFinite() || (e.sd_enu && !e.sd_enu->allFinite()) || (e.v_ecef && !e.v_ecef->allFinite())) ++nonfinite;
@@ -84,9 +90,17 @@ EstimatorStats run(const InsEstimatorOptions& o, Sink& sink, F&& extra) {
   for (const ImuRecord& r : dr.imu.records) {
     while (j < dr.epochs.size() && dr.epochs[j].time < r.t) {
       extra(est, j);
+      // P positive semi-definite at every GNSS epoch (the smallest eigenvalue not below -1e-9 of the largest).
+      const Eigen::MatrixXd P = est.state().P();
+      if (P.rows() > 0) {
+        const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(P);
+        ++sink.psd_checks;
+        if (!(es.eigenvalues().minCoeff() >= -1e-9 * es.eigenvalues().maxCoeff())) ++sink.not_psd;
+      }
       est.feed(dr.epochs[j++]);
     }
     est.feed(r);
+    if (!est.state().healthy()) ++sink.unhealthy;
   }
   est.finish();
   return est.stats();
@@ -115,6 +129,11 @@ TEST(PppInsEstimator, OlderAndNonFiniteEpochsAreRejectedAndCounted) {
   });
   EXPECT_EQ(count(st.input_rejections, "older than the filter time"), 1);
   EXPECT_EQ(sink.nonfinite, 0);
+  EXPECT_EQ(sink.unhealthy, 0);
+  EXPECT_GT(sink.psd_checks, 80);
+  EXPECT_EQ(sink.not_psd, 0);
+  EXPECT_EQ(clean_sink.unhealthy, 0);
+  EXPECT_EQ(clean_sink.not_psd, 0);
   EXPECT_EQ(clean_sink.nonfinite, 0);
   ASSERT_TRUE(st.updaters.count("ppp"));
   // The NaN epoch (at the time of a good one, fed before it) uses no observation; the good epochs
@@ -134,6 +153,8 @@ TEST(PppInsEstimator, MoreSatellitesThanTheStateHasRoomFor) {
     if (kv.first.find("room") != std::string::npos) no_room += kv.second;
   EXPECT_GT(no_room, 100) << "rejections by reason are counted";
   EXPECT_EQ(sink.nonfinite, 0);
+  EXPECT_EQ(sink.unhealthy, 0);
+  EXPECT_EQ(sink.not_psd, 0);
   ASSERT_TRUE(st.updaters.count("ppp"));
   EXPECT_GT(st.updaters.at("ppp").applied, 40);  // the run goes on with the satellites it has room for
   EXPECT_GT(sink.ppp, sink.n / 2);
