@@ -18,8 +18,12 @@
 // Alignment (InsOptions::align): at rest, levelling over the last align window (roll, pitch; heading
 // by gyrocompassing where the gyro grade allows) at the first GNSS position; a MEMS heading stays
 // unknown (large sigma) until the vehicle moves at align.min_speed with a GNSS velocity (the fix's, or
-// a Doppler velocity), when heading and velocity are reset to the GNSS course. Moving at the start:
-// in-motion alignment from the GNSS velocity. The gravity-norm check runs before levelling.
+// a Doppler velocity), when heading and velocity are reset to the GNSS course; the INS path since the
+// last rest is turned about the rest point by the heading change (keeping what GNSS estimated at
+// rest), a start without rest takes the GNSS position. Until then, while moving, the GNSS fix is
+// published (status Single) rather than the INS path, and no attitude is published while the heading
+// is unknown. Moving at the start: in-motion alignment from the GNSS velocity. The gravity-norm check
+// runs before levelling.
 //
 // Robustness: IMU records with a non-finite value, a non-positive or too long interval are skipped or
 // bridged and counted; measurements older than the filter time are rejected and counted; a covariance
