@@ -1,6 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <map>
+#include <vector>
 #include <random>
 
 #include "gilnav/core/error.hpp"
@@ -220,4 +223,113 @@ TEST(Scene, FlatTerrainCastsLikeThePlane) {
   // Below the ground (inside the solid): no ground hit either way.
   EXPECT_FALSE(flat.cast(Eigen::Vector3d(0, 5, -1), Eigen::Vector3d(0, 0, -1), 100.0));
   EXPECT_FALSE(flat.cast(Eigen::Vector3d(0, 5, o.ground_z_m), Eigen::Vector3d(0.1, 0, -1), 100.0));
+}
+
+namespace {
+
+// A straight 2 km street along x with the hk_canyon city (36 m wide, 20-100 m, every lot built).
+SceneOptions deep_street_options() {
+  SceneOptions o;
+  o.density = CityDensity::DenseHighRise;
+  o.seed = 7;
+  o.street_width_m = 36.0;
+  o.height_min_m = 20.0;
+  o.height_max_m = 100.0;
+  o.building_probability = 1.0;
+  o.pole_spacing_m = 0.0;
+  return o;
+}
+
+// Epochs every 2 m along the centre line (1.5 m up) against 16 fixed satellite directions (azimuths
+// every 22.5 deg, elevations 25-60 deg): the number in line of sight per epoch.
+std::vector<double> los_counts(const Scene& s) {
+  std::vector<Eigen::Vector3d> dirs;
+  for (int k = 0; k < 16; ++k) {
+    const double az = k * 22.5 * M_PI / 180.0, el = (25.0 + 5.0 * (k % 8)) * M_PI / 180.0;
+    dirs.emplace_back(std::cos(el) * std::sin(az), std::cos(el) * std::cos(az), std::sin(el));
+  }
+  std::vector<double> n;
+  for (double x = 50.0; x <= 1950.0; x += 2.0) {
+    const Eigen::Vector3d p(x, 0.0, 1.5);
+    int los = 0;
+    for (const auto& d : dirs) los += s.line_of_sight(p, p + 3000.0 * d);
+    n.push_back(los);
+  }
+  return n;
+}
+
+// Correlation of the series with itself lag samples later.
+double autocorrelation(const std::vector<double>& v, size_t lag) {
+  double m = 0.0;
+  for (double x : v) m += x;
+  m /= v.size();
+  double c0 = 0.0, c = 0.0;
+  for (size_t i = 0; i < v.size(); ++i) c0 += (v[i] - m) * (v[i] - m);
+  for (size_t i = 0; i + lag < v.size(); ++i) c += (v[i] - m) * (v[i + lag] - m);
+  return c / c0;
+}
+
+// Share of epochs with fewer than 4 in line of sight.
+double blocked_share(const std::vector<double>& n) {
+  return static_cast<double>(std::count_if(n.begin(), n.end(), [](double x) { return x < 4; })) / n.size();
+}
+
+}  // namespace
+
+TEST(Scene, StreetDepthFactorIsSharedAlongAPieceAndOffIsTheOldScene) {
+  const std::vector<Eigen::Vector2d> route = {{0.0, 0.0}, {2000.0, 0.0}};
+  SceneOptions o = deep_street_options();
+  const Scene off = generate_scene(route, o);
+  // Pieces with a factor of 1 are the scene without pieces, box for box.
+  o.street_segment_length_m = 200.0;
+  const Scene unit = generate_scene(route, o);
+  ASSERT_EQ(unit.boxes().size(), off.boxes().size());
+  for (size_t i = 0; i < off.boxes().size(); ++i) {
+    EXPECT_EQ(unit.boxes()[i].lo, off.boxes()[i].lo);
+    EXPECT_EQ(unit.boxes()[i].hi, off.boxes()[i].hi);
+  }
+  // Factors 0.4-1.6: same footprints, every height scaled by its piece's factor, one factor per piece on
+  // both sides (the lot's piece is where its centre lies along the route: x here).
+  o.street_height_factor_min = 0.4;
+  o.street_height_factor_max = 1.6;
+  const Scene on = generate_scene(route, o);
+  ASSERT_EQ(on.boxes().size(), off.boxes().size());
+  std::map<int, std::vector<double>> factor;  // piece -> height ratios
+  for (size_t i = 0; i < off.boxes().size(); ++i) {
+    const auto &a = off.boxes()[i], &b = on.boxes()[i];
+    EXPECT_EQ(a.lo, b.lo);
+    EXPECT_EQ(a.hi.head<2>(), b.hi.head<2>());
+    const double f = (b.hi.z() - o.ground_z_m) / (a.hi.z() - o.ground_z_m);
+    EXPECT_GE(f, 0.4 - 1e-9);
+    EXPECT_LE(f, 1.6 + 1e-9);
+    factor[static_cast<int>(std::floor(0.5 * (a.lo.x() + a.hi.x()) / 200.0))].push_back(f);
+  }
+  ASSERT_GE(factor.size(), 9u);
+  double fmin = 10.0, fmax = 0.0;
+  for (const auto& [piece, fs] : factor) {
+    for (double f : fs) EXPECT_NEAR(f, fs.front(), 1e-9) << "piece " << piece;
+    fmin = std::min(fmin, fs.front());
+    fmax = std::max(fmax, fs.front());
+  }
+  EXPECT_GT(fmax - fmin, 0.5);  // the pieces differ
+  o.street_height_factor_min = 0.0;
+  EXPECT_THROW(generate_scene(route, o), OptionError);
+}
+
+TEST(Scene, StreetPiecesCorrelateTheSkyAlongTheRoute) {
+  const std::vector<Eigen::Vector2d> route = {{0.0, 0.0}, {2000.0, 0.0}};
+  SceneOptions o = deep_street_options();
+  const std::vector<double> off = los_counts(generate_scene(route, o));
+  o.street_segment_length_m = 200.0;
+  o.street_height_factor_min = 0.4;
+  o.street_height_factor_max = 1.6;
+  const std::vector<double> on = los_counts(generate_scene(route, o));
+  // Measured (seed 7): the LOS count's correlation with itself 50 m on is 0.009 without pieces, 0.391
+  // with them; the share of epochs with < 4 in view 0.166 and 0.115 (the shallow pieces open more sky
+  // than the deep ones take away).
+  EXPECT_LT(std::abs(autocorrelation(off, 25)), 0.1);
+  EXPECT_GT(autocorrelation(on, 25), 0.35);
+  const double share_off = blocked_share(off), share_on = blocked_share(on);
+  EXPECT_GT(share_off, 0.14);
+  EXPECT_LT(share_on, 0.13);
 }

@@ -115,6 +115,8 @@ TEST(SimDataset, BadInputNamesTheKey) {
       {"--set gnss.systems=[G,R]", "gnss.systems"},
       {"--set route.turn_probability=1.5", "route.turn_probability"},
       {"--set scene.building_length_max_m=5", "scene.building_length_max_m"},  // cross-field, from validate()
+      {"--set scene.street_height_factor_max=0.5", "scene.street_height_factor_max"},  // below the min of 1
+      {"--set scene.street_segment_length_m=-1", "scene.street_segment_length_m"},
   };
   for (const auto& [set, key] : cases) {
     const auto r = sim(base + set);

@@ -52,6 +52,9 @@ scene:
   building_probability: 0.75   # a quarter of the lots are lanes, low podiums or open plots
   gap_min_m: 1
   gap_max_m: 20                # up to side-street width between blocks
+  # One height factor per 200 m of street (scene.street_segment_length_m, street_height_factor_min/max)
+  # is left off: over seeds 1-12 it did not lower RTKLIB's solved share (0.5-1.5: 75 / 77 %, 0.7-1.6:
+  # 74 / 77 %, 0.8-1.8: 75 / 78 % on seeds 1-8 / 9-12, against 72 / 78 % without; README).
   tree_probability: 0.2
 imu:
   grade: mems

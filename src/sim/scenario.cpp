@@ -67,6 +67,9 @@ void load_scene(Config& cfg, Scenario& s) {
   cfg.get("scene.height_min_m", o.height_min_m);
   cfg.get("scene.height_max_m", o.height_max_m);
   cfg.get("scene.building_probability", o.building_probability, std::nullopt, 1.0);
+  cfg.get("scene.street_segment_length_m", o.street_segment_length_m, 0.0);
+  cfg.get_positive("scene.street_height_factor_min", o.street_height_factor_min);
+  cfg.get_positive("scene.street_height_factor_max", o.street_height_factor_max);
   cfg.get("scene.pole_spacing_m", o.pole_spacing_m, 0.0);
   cfg.get_positive("scene.pole_radius_m", o.pole_radius_m);
   cfg.get_positive("scene.pole_height_m", o.pole_height_m);

@@ -107,6 +107,12 @@ void validate(const SceneOptions& o) {
     require(o.height_max_m >= o.height_min_m, "height_max_m", "must be >= height_min_m");
   }
   require(o.building_probability <= 1.0, "building_probability", "must be <= 1 (negative for the preset)");
+  require(o.street_segment_length_m >= 0.0 && std::isfinite(o.street_segment_length_m), "street_segment_length_m",
+          "must be >= 0 (0 = off)");
+  require(o.street_height_factor_min > 0.0 && std::isfinite(o.street_height_factor_min), "street_height_factor_min",
+          "must be > 0");
+  require(o.street_height_factor_max >= o.street_height_factor_min && std::isfinite(o.street_height_factor_max),
+          "street_height_factor_max", "must be >= street_height_factor_min");
   require(o.pole_spacing_m >= 0.0, "pole_spacing_m", "must be >= 0");
   require(o.pole_radius_m > 0.0, "pole_radius_m", "must be > 0");
   require(o.pole_height_m > 0.0, "pole_height_m", "must be > 0");
@@ -173,6 +179,14 @@ Scene generate_scene(const std::vector<Eigen::Vector2d>& route_en_m, const Scene
   };
   auto base_at = [&](const Eigen::Vector2d& c) { return ter ? ter->height(c) : g; };
   auto in_tunnel = [&](double s0, double s1) { return opt.tunnel && s1 >= opt.tunnel_s0_m && s0 <= opt.tunnel_s1_m; };
+  // Height factor of the street piece at arc length x: counter-based (piece index hashed with the seed),
+  // so the lots' own draws from rng stay those of the scene without it.
+  auto street_factor = [&](double x) {
+    if (!(opt.street_segment_length_m > 0.0)) return 1.0;
+    const auto k = static_cast<std::uint64_t>(std::max(0.0, std::floor(x / opt.street_segment_length_m)));
+    const double u = sim_random::u01(sim_random::mix64(sim_random::mix64(opt.seed ^ 0x5f3759df57ee7d3aULL) + k));
+    return opt.street_height_factor_min + (opt.street_height_factor_max - opt.street_height_factor_min) * u;
+  };
 
   // Buildings, each side walked separately along the whole route.
   for (int side = -1; side <= 1; side += 2) {
@@ -180,7 +194,7 @@ Scene generate_scene(const std::vector<Eigen::Vector2d>& route_en_m, const Scene
     while (s < r.length()) {
       const double len = uniform(rng, opt.building_length_min_m, opt.building_length_max_m);
       const double depth = uniform(rng, opt.building_depth_min_m, opt.building_depth_max_m);
-      const double height = uniform(rng, hmin, hmax);
+      const double height = uniform(rng, hmin, hmax) * street_factor(s + len / 2);
       const bool present = uniform01(rng) < prob;
       const double gap = uniform(rng, opt.gap_min_m, opt.gap_max_m);
       Eigen::Vector2d c, t;

@@ -14,7 +14,10 @@
 //   route.stop_max_s, route.lane_change_probability, route.hill_probability, route.hill_rise_max_m,
 //   route.coordinated_turn_fraction, route.start_hold_s
 //   scene.* (SceneOptions: density open_sky|suburban|dense, street_width_m, building_*, gap_*,
-//   height_min_m/height_max_m/building_probability (negative: the density preset), pole_*, tree_probability,
+//   height_min_m/height_max_m/building_probability (negative: the density preset),
+//   street_segment_length_m (route arc length [m] of one street piece with its own depth; 0 = off, the
+//   default: lot heights independent), street_height_factor_min/max (dimensionless, default 1/1: the
+//   piece's factor on its lots' heights, drawn once per piece uniform in [min, max]), pole_*, tree_probability,
 //   kerb_offset_m, tunnel, tunnel_start_m, tunnel_length_m, tunnel_height_m, overpass, overpass_s_m, ...)
 //   imu.* (ImuErrorOptions::load) and imu.rate_hz
 //   lidar.enabled, lidar.model (vlp16|hdl32e), lidar.rotation_hz, lidar.range_noise_m,

@@ -146,6 +146,15 @@ struct SceneOptions {
   // Negative: the density preset (open sky 3-8 m with probability 0.15, suburban 6-15 m with 0.8,
   // dense high-rise 30-150 m with 0.95).
   double height_min_m = -1.0, height_max_m = -1.0, building_probability = -1.0;
+  // Correlated street depth: the route is cut into pieces of street_segment_length_m of arc length (a
+  // street, or a stretch of one); every lot whose centre lies along a piece has its height
+  // uniform(height_min_m, height_max_m) multiplied by that piece's factor, drawn once per piece uniform in
+  // [street_height_factor_min, street_height_factor_max] (dimensionless) from its own counter-based stream
+  // (the lots' draws are unchanged). Both sides of the street share the factor, so deep pieces give
+  // blocks of tens of seconds of poor sky instead of scattered ones. 0 = off: every lot independent
+  // (the scene, and every dataset, exactly as without this option).
+  double street_segment_length_m = 0.0;
+  double street_height_factor_min = 1.0, street_height_factor_max = 1.0;
   double pole_spacing_m = 25.0;    // street lights on both sides (0 = none)
   double pole_radius_m = 0.15, pole_height_m = 8.0;
   double tree_probability = 0.3;   // a tree (cylinder, radius 0.3-0.6 m, 4-10 m) between two poles
