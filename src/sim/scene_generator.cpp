@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <random>
 #include <string>
 #include <utility>
@@ -66,17 +67,45 @@ double segment_rect_distance(const Eigen::Vector2d& a, const Eigen::Vector2d& b,
   return best;
 }
 
-double rect_route_distance(const Polyline& r, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) {
-  double best = std::numeric_limits<double>::infinity();
-  for (size_t i = 1; i < r.p.size(); ++i) best = std::min(best, segment_rect_distance(r.p[i - 1], r.p[i], lo, hi));
-  return best;
-}
+// The route's segments bucketed in square cells, so that "is this object within `limit` of the
+// route" looks at the nearby segments only (a scan of every segment per object made the scene of a
+// 2 h drive take a minute). Distances below the limit are exact, and equal to those of a full scan;
+// beyond it the result is only known to be >= limit.
+class RouteIndex {
+ public:
+  RouteIndex(const Polyline& r, double limit) : r_(r), limit_(limit), cell_(std::max(4.0 * limit, 20.0)) {
+    for (size_t i = 1; i < r.p.size(); ++i) {
+      const Eigen::Vector2d lo = r.p[i - 1].cwiseMin(r.p[i]), hi = r.p[i - 1].cwiseMax(r.p[i]);
+      for (long x = key(lo.x()); x <= key(hi.x()); ++x)
+        for (long y = key(lo.y()); y <= key(hi.y()); ++y) cells_[{x, y}].push_back(i);
+    }
+  }
+  double rect_distance(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) const {
+    double best = std::numeric_limits<double>::infinity();
+    visit(lo, hi, [&](size_t i) { best = std::min(best, segment_rect_distance(r_.p[i - 1], r_.p[i], lo, hi)); });
+    return best;
+  }
+  double point_distance(const Eigen::Vector2d& q) const {
+    double best = std::numeric_limits<double>::infinity();
+    visit(q, q, [&](size_t i) { best = std::min(best, point_segment_distance(q, r_.p[i - 1], r_.p[i])); });
+    return best;
+  }
 
-double point_route_distance(const Polyline& r, const Eigen::Vector2d& q) {
-  double best = std::numeric_limits<double>::infinity();
-  for (size_t i = 1; i < r.p.size(); ++i) best = std::min(best, point_segment_distance(q, r.p[i - 1], r.p[i]));
-  return best;
-}
+ private:
+  long key(double v) const { return static_cast<long>(std::floor(v / cell_)); }
+  template <typename F>
+  void visit(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, F&& f) const {
+    for (long x = key(lo.x() - limit_); x <= key(hi.x() + limit_); ++x)
+      for (long y = key(lo.y() - limit_); y <= key(hi.y() + limit_); ++y) {
+        const auto it = cells_.find({x, y});
+        if (it == cells_.end()) continue;
+        for (size_t i : it->second) f(i);
+      }
+  }
+  const Polyline& r_;
+  double limit_, cell_;
+  std::map<std::pair<long, long>, std::vector<size_t>> cells_;
+};
 
 // Axis-aligned bound of an oriented rectangle: centre c, unit tangent t, half length a (along t), half width b.
 void oriented_aabb(const Eigen::Vector2d& c, const Eigen::Vector2d& t, double a, double b, Eigen::Vector2d& lo,
@@ -188,6 +217,10 @@ Scene generate_scene(const std::vector<Eigen::Vector2d>& route_en_m, const Scene
     return opt.street_height_factor_min + (opt.street_height_factor_max - opt.street_height_factor_min) * u;
   };
 
+  // Exact below the distances the tests below compare with: half the street width (buildings) and the
+  // pole line's offset.
+  const RouteIndex near_route(r, std::max(half_w, half_w - opt.kerb_offset_m));
+
   // Buildings, each side walked separately along the whole route.
   for (int side = -1; side <= 1; side += 2) {
     double s = uniform(rng, 0.0, opt.gap_max_m);
@@ -207,7 +240,7 @@ Scene generate_scene(const std::vector<Eigen::Vector2d>& route_en_m, const Scene
       const Eigen::Vector2d centre = c + (half_w + support + 1e-3) * n;
       const Eigen::Vector2d lo = centre - h, hi = centre + h;
       const double along = 2.0 * (h.x() * std::abs(t.x()) + h.y() * std::abs(t.y()));
-      if (present && !in_tunnel(s, s + along) && rect_route_distance(r, lo, hi) >= half_w)
+      if (present && !in_tunnel(s, s + along) && near_route.rect_distance(lo, hi) >= half_w)
         scene.add_box({Eigen::Vector3d(lo.x(), lo.y(), base_low(lo, hi)),
                        Eigen::Vector3d(hi.x(), hi.y(), base_at(centre) + height), SurfaceKind::Building});
       s += along + gap;
@@ -229,7 +262,7 @@ Scene generate_scene(const std::vector<Eigen::Vector2d>& route_en_m, const Scene
           r.at(sk, c, t);
           const Eigen::Vector2d q = c + side * off * Eigen::Vector2d(-t.y(), t.x());
           const double rad = k == 0 ? opt.pole_radius_m : tr;
-          if (point_route_distance(r, q) < off - 1e-6) continue;  // would stand in the street at a corner
+          if (near_route.point_distance(q) < off - 1e-6) continue;  // would stand in the street at a corner
           const Eigen::Vector2d rr = Eigen::Vector2d::Constant(rad);
           scene.add_cylinder({q, rad, base_low(q - rr, q + rr), base_at(q) + (k == 0 ? opt.pole_height_m : th),
                               k == 0 ? SurfaceKind::Pole : SurfaceKind::Tree});

@@ -404,22 +404,58 @@ Terrain road_following_terrain(const std::vector<Eigen::Vector3d>& road, double 
     for (const auto& c : corners) best = std::min(best, seg_point(k, c, w));
     return best;
   };
+  // The pieces bucketed by the bins their bounding boxes overlap. A bin's search goes out ring by ring
+  // (Chebyshev distance in bins): every piece within R bins of the bin's edge is found after ring R, so
+  // once R * bin_m exceeds the bound no farther piece can lower it or be a candidate. Same bound and same
+  // candidates (in piece order) as a scan of every piece, without its cost (bins x pieces: a minute for
+  // a 2 h drive).
+  auto bin_of = [&](double v, double o, int nb) {
+    return static_cast<int>(clampl(static_cast<long>(std::floor((v - o) / bin_m)), 0, nb - 1));
+  };
+  std::vector<std::vector<int>> in_bin(static_cast<size_t>(nbx) * nby);
+  for (size_t k = 0; k < np; ++k) {
+    const Eigen::Vector2d a = road[keep[k]].head<2>(), b = road[keep[k + 1]].head<2>();
+    const Eigen::Vector2d plo = a.cwiseMin(b), phi = a.cwiseMax(b);
+    for (int y = bin_of(plo.y(), lo.y(), nby); y <= bin_of(phi.y(), lo.y(), nby); ++y)
+      for (int x = bin_of(plo.x(), lo.x(), nbx); x <= bin_of(phi.x(), lo.x(), nbx); ++x)
+        in_bin[x + static_cast<size_t>(nbx) * y].push_back(static_cast<int>(k));
+  }
   std::vector<std::vector<int>> cand(static_cast<size_t>(nbx) * nby);
-  std::vector<double> dmin(np);
+  std::vector<double> dmin(np, kInf);
+  std::vector<char> seen(np, 0);
+  std::vector<int> found;
   for (int by = 0; by < nby; ++by)
     for (int bx = 0; bx < nbx; ++bx) {
       const Eigen::Vector2d rl = lo + bin_m * Eigen::Vector2d(bx, by), rh = rl + Eigen::Vector2d::Constant(bin_m);
       const Eigen::Vector2d corners[4] = {rl, {rh.x(), rl.y()}, rh, {rl.x(), rh.y()}};
       double bound = kInf, w;
-      for (size_t k = 0; k < np; ++k) {
-        double far = 0.0;
-        for (const auto& c : corners) far = std::max(far, seg_point(k, c, w));
-        bound = std::min(bound, far);
-        dmin[k] = seg_rect(k, rl, rh);
+      found.clear();
+      const int max_ring = std::max(nbx, nby);
+      for (int ring = 0; ring <= max_ring; ++ring) {
+        if (ring >= 1 && (ring - 1) * bin_m > bound + 1e-9) break;  // nothing farther can matter
+        for (int y = by - ring; y <= by + ring; ++y) {
+          if (y < 0 || y >= nby) continue;
+          const bool edge_row = y == by - ring || y == by + ring;
+          for (int x = bx - ring; x <= bx + ring; x += (edge_row || ring == 0) ? 1 : 2 * ring) {
+            if (x < 0 || x >= nbx) continue;
+            for (const int k : in_bin[x + static_cast<size_t>(nbx) * y]) {
+              if (seen[static_cast<size_t>(k)]) continue;
+              seen[static_cast<size_t>(k)] = 1;
+              found.push_back(k);
+              double far = 0.0;
+              for (const auto& c : corners) far = std::max(far, seg_point(static_cast<size_t>(k), c, w));
+              bound = std::min(bound, far);
+              dmin[static_cast<size_t>(k)] = seg_rect(static_cast<size_t>(k), rl, rh);
+            }
+          }
+        }
       }
+      std::sort(found.begin(), found.end());
       auto& list = cand[bx + static_cast<size_t>(nbx) * by];
-      for (size_t k = 0; k < np; ++k)
-        if (dmin[k] <= bound + 1e-9) list.push_back(static_cast<int>(k));
+      for (const int k : found) {
+        if (dmin[static_cast<size_t>(k)] <= bound + 1e-9) list.push_back(k);
+        seen[static_cast<size_t>(k)] = 0;
+      }
     }
   auto road_height = [&](double x, double y) {
     const Eigen::Vector2d q(x, y);
