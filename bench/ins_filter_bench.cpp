@@ -472,13 +472,7 @@ void estimator_drive(benchmark::State& state, bool ppp_ins) {
   }
   const bool write = state.range(0) != 0;
   const LoadedDataset& ld = ppp_ins ? dr.ppp : dr.lc;
-  InsGnssInputs gnss;
-  gnss.broadcast = ld.products.broadcast_source.get();
-  gnss.klobuchar = &ld.products.klobuchar;
-  gnss.precise = ld.products.precise_source.get();
-  gnss.antennas = ld.products.antennas.get();
-  gnss.biases = ld.products.biases.get();
-  gnss.header = ld.header.get();
+  const InsGnssInputs gnss = ld.products.ins_inputs(ld.header.get());
   const InsEstimatorOptions opt = ins_estimator_options(ld.rc);
   const std::string out = temp_base() + "/estimator_out";
   long solutions = 0;

@@ -77,14 +77,7 @@ struct Sink : SolutionSink {
 template <typename F>
 EstimatorStats run(const InsEstimatorOptions& o, Sink& sink, F&& extra) {
   const Drive& dr = drive();
-  InsGnssInputs g;
-  g.broadcast = dr.products.broadcast_source.get();
-  g.klobuchar = &dr.products.klobuchar;
-  g.precise = dr.products.precise_source.get();
-  g.antennas = dr.products.antennas.get();
-  g.biases = dr.products.biases.get();
-  g.header = dr.header.get();
-  InsEstimator est(o, g);
+  InsEstimator est(o, dr.products.ins_inputs(dr.header.get()));
   est.set_sink(&sink);
   size_t j = 0;
   for (const ImuRecord& r : dr.imu.records) {

@@ -8,6 +8,7 @@
 #include "gilnav/core/config.hpp"
 #include "gilnav/core/error.hpp"
 #include "gilnav/core/frames.hpp"
+#include "gilnav/eval/nearest_epoch.hpp"
 
 namespace gilnav {
 
@@ -51,18 +52,7 @@ ScalarStats scalar_stats(std::vector<double> v) {
 
 // Nearest estimate epoch to t with a solution, within tol; nullptr otherwise.
 const TrajectoryEpoch* associate(const std::vector<TrajectoryEpoch>& est, const GpsTime& t, double tol) {
-  auto it = std::lower_bound(est.begin(), est.end(), t, [](const TrajectoryEpoch& e, const GpsTime& x) { return e.t < x; });
-  const TrajectoryEpoch* best = nullptr;
-  double best_dt = tol;
-  for (auto c : {it, it == est.begin() ? est.end() : it - 1}) {
-    if (c == est.end()) continue;
-    const double dt = std::abs(c->t - t);
-    if (dt <= best_dt && c->status != SolutionStatus::None) {
-      best = &*c;
-      best_dt = dt;
-    }
-  }
-  return best;
+  return nearest_epoch(est, t, tol, [](const TrajectoryEpoch& e) { return e.status != SolutionStatus::None; });
 }
 
 struct Pair {

@@ -7,25 +7,9 @@
 #include "gilnav/core/error.hpp"
 #include "gilnav/core/strings.hpp"
 #include "gilnav/eval/evaluation.hpp"
+#include "gilnav/eval/nearest_epoch.hpp"
 
 namespace gilnav {
-namespace {
-
-// Nearest element of errors (time order) to t within tol; nullptr when none.
-const EpochError* nearest(const std::vector<EpochError>& errors, const GpsTime& t, double tol) {
-  auto it = std::lower_bound(errors.begin(), errors.end(), t, [](const EpochError& e, const GpsTime& x) { return e.t < x; });
-  const EpochError* best = nullptr;
-  double best_dt = tol;
-  for (auto c : {it, it == errors.begin() ? errors.end() : it - 1}) {
-    if (c == errors.end()) continue;
-    const double dt = std::abs(c->t - t);
-    if (dt <= best_dt) best = &*c, best_dt = dt;
-  }
-  return best;
-}
-
-}  // namespace
-
 std::vector<OutageResult> evaluate_outages(const std::vector<EpochError>& errors, const std::vector<OutageWindow>& windows,
                                            const std::vector<double>& marks_s, double tolerance_s) {
   std::vector<OutageResult> out;
@@ -43,7 +27,7 @@ std::vector<OutageResult> evaluate_outages(const std::vector<EpochError>& errors
       OutageMark k;
       k.mark_s = m;
       k.target = w.start + m;
-      if (const EpochError* e = nearest(errors, k.target, tolerance_s)) {
+      if (const EpochError* e = nearest_epoch(errors, k.target, tolerance_s, [](const EpochError&) { return true; })) {
         k.found = true;
         k.t = e->t;
         k.err_enu = e->enu;

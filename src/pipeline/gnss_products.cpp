@@ -1,6 +1,7 @@
 #include "gilnav/pipeline/gnss_products.hpp"
 
 #include "gilnav/core/error.hpp"
+#include "gilnav/filter/ins_estimator.hpp"
 #include "gilnav/gnss/ephemeris.hpp"
 #include "gilnav/gnss/precise_clock.hpp"
 #include "gilnav/gnss/precise_orbit.hpp"
@@ -71,6 +72,17 @@ GnssProducts GnssProducts::load(const InputOptions& in, bool need_precise, const
     }
   }
   return p;
+}
+
+InsGnssInputs GnssProducts::ins_inputs(const RinexObsHeader* header) const {
+  InsGnssInputs g;
+  g.broadcast = broadcast_source.get();
+  g.klobuchar = &klobuchar;
+  g.precise = precise_source.get();
+  g.antennas = antennas.get();
+  g.biases = biases.get();
+  g.header = header;
+  return g;
 }
 
 }  // namespace gilnav

@@ -119,15 +119,10 @@ void Replay::make_estimator() {
                                           products->antennas.get(), products->biases.get(), reader->header());
     return;
   }
+  const RinexObsHeader* header = reader ? &reader->header() : nullptr;
   InsGnssInputs g;
-  if (products) {
-    g.broadcast = products->broadcast_source.get();
-    g.klobuchar = &products->klobuchar;
-    g.precise = products->precise_source.get();
-    g.antennas = products->antennas.get();
-    g.biases = products->biases.get();
-  }
-  if (reader) g.header = &reader->header();
+  if (products) g = products->ins_inputs(header);
+  else g.header = header;
   est = std::make_unique<InsEstimator>(ins_estimator_options(cfg), g);
 }
 

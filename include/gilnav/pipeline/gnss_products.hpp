@@ -18,6 +18,8 @@ class AntennaSet;
 class BiasSet;
 class SatelliteSource;
 struct InputOptions;
+struct InsGnssInputs;
+struct RinexObsHeader;
 
 struct GnssProducts {
   GnssProducts();
@@ -40,6 +42,10 @@ struct GnssProducts {
   // The broadcast records are screened (EphemerisStore::screen) with ephemeris's options; its
   // warnings are in warnings.
   static GnssProducts load(const InputOptions& in, bool need_precise, const EphemerisOptions& ephemeris = {});
+
+  // What the INS estimator takes of them (pointers into this object), with the observations' header
+  // (may be null).
+  InsGnssInputs ins_inputs(const RinexObsHeader* header) const;
 };
 
 }  // namespace gilnav
