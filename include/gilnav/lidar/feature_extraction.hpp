@@ -1,0 +1,40 @@
+// LOAM-style features of one sweep (Zhang & Singh 2014): per ring, in firing order, the curvature of
+// each point over its neighbours along the ring; the sharpest points are edges, the flattest planes,
+// taken per sector so they spread around the sweep, with a bounded total. Points outside the range
+// window, occluded points (the near side of a depth jump keeps, the far side is dropped) and points
+// on surfaces nearly parallel to the beam are not selected.
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "gilnav/io/point_cloud.hpp"
+
+namespace gilnav {
+
+class Config;
+
+struct FeatureOptions {
+  double min_range_m = 5.0, max_range_m = 100.0;
+  int curvature_half_window = 5;      // neighbours each side along the ring
+  int sectors_per_ring = 6;
+  int max_edges_per_sector = 2, max_planes_per_sector = 4;
+  double edge_curvature_min = 0.1;    // LOAM's c of the sharpest points
+  double plane_curvature_max = 0.1;
+  int max_edges = 400, max_planes = 1200;  // per sweep
+  // Keys lidar.features.* (config/default.yaml).
+  void load(Config& cfg);
+};
+
+struct FeatureCloud {
+  std::vector<Eigen::Vector3d> edges, planes;  // in the LiDAR frame (de-skewed)
+  int candidates = 0;          // points inside the range window
+  int rejected_occluded = 0, rejected_parallel = 0;
+  void clear();
+};
+
+// points: one sweep with ring and time filled (sweep_preparation.hpp), any order; rings = laser count.
+// `out` keeps its capacity across sweeps.
+void extract_features(const std::vector<PointXYZIRT>& points, int rings, const FeatureOptions& opt, FeatureCloud* out);
+
+}  // namespace gilnav

@@ -1,0 +1,45 @@
+// One LiDAR frame's features with their search structures, built once per frame (GIL eq. 18: the
+// features of a newer frame are carried into this frame and matched here): the nearest edge points
+// give a line (principal direction of >= 2 points, with a linearity check), the nearest plane points
+// a plane (>= 3 points, with a flatness check). PCL's kd-tree is behind the interface (pimpl: no PCL
+// header here).
+#pragma once
+
+#include <memory>
+
+#include "gilnav/lidar/feature_extraction.hpp"
+#include "gilnav/lidar/feature_residuals.hpp"
+
+namespace gilnav {
+
+struct MatchOptions {
+  int line_neighbours = 5;                 // nearest edge points for a line
+  int plane_neighbours = 5;                // nearest plane points for a plane
+  double max_neighbour_distance_m = 1.0;   // the farthest of them
+  double line_min_eigen_ratio = 3.0;       // largest / middle eigenvalue of the edge points' scatter
+  double plane_max_rms_m = 0.1;            // RMS distance of the plane points from their plane
+  // Keys lidar.match.* (config/default.yaml).
+  void load(Config& cfg);
+};
+
+class FeatureFrame {
+ public:
+  FeatureFrame();
+  ~FeatureFrame();
+  FeatureFrame(FeatureFrame&&) noexcept;
+  FeatureFrame& operator=(FeatureFrame&&) noexcept;
+
+  // Copies the features and builds the trees (reusing this object's memory where it can).
+  void build(const FeatureCloud& features);
+  const FeatureCloud& features() const;
+
+  // q: a point in this frame's LiDAR frame. False when no line / plane passes the checks.
+  bool match_line(const Eigen::Vector3d& q, const MatchOptions& opt, LineFeature* line) const;
+  bool match_plane(const Eigen::Vector3d& q, const MatchOptions& opt, PlaneFeature* plane) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace gilnav
