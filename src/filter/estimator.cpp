@@ -3,6 +3,7 @@
 #include <boost/math/distributions/chi_squared.hpp>
 #include <cmath>
 
+#include "gilnav/io/lidar_sweep.hpp"
 #include "gilnav/io/rinex_obs.hpp"
 
 namespace gilnav {
@@ -38,6 +39,7 @@ void UpdaterStats::add_nis(double nis, int dof) {
 
 void Estimator::feed(const ImuRecord&) { ++ignored_["imu record not used by this mode"]; }
 void Estimator::feed(const ObsEpoch&) { ++ignored_["GNSS observation epoch not used by this mode"]; }
+void Estimator::feed(const LidarSweep&) { ++ignored_["lidar sweep not used by this mode"]; }
 void Estimator::feed(const PositionFix&) { ++ignored_["position fix not used by this mode"]; }
 
 }  // namespace gilnav

@@ -13,15 +13,19 @@
 #include "gilnav/ins/ins_measurements.hpp"
 #include "gilnav/ins/mechanization.hpp"
 #include "imu_window.hpp"
+#include "ins_pending.hpp"
 
 namespace gilnav {
 namespace {
 
 constexpr int kPendingSlots = 8;
 constexpr size_t kMaxWarnings = 500;
-// Error states: INS (21 with scale factors), clocks, drift, wet delay, gradients, ambiguities; the
-// LiDAR clones of the next stage will add theirs.
-int capacity_for(const InsEstimatorOptions& o) { return ins_idx::kWithScale + kNumGnssSystems + 1 + 1 + 2 + o.filter.max_ambiguities; }
+// Error states: INS (21 with scale factors), clocks, drift, wet delay, gradients, ambiguities, and the
+// LiDAR clones (6 each, one more than the window while the newest is added).
+int capacity_for(const InsEstimatorOptions& o) {
+  return ins_idx::kWithScale + kNumGnssSystems + 1 + 1 + 2 + o.filter.max_ambiguities + 6 * (o.lidar_update.window_size + 1);
+}
+constexpr size_t kPoseHistory = 512;  // IMU poses kept for the de-skew (2.5 s at 200 Hz)
 
 }  // namespace
 
@@ -35,12 +39,6 @@ void InsFilterOptions::load(Config& cfg) {
   cfg.get_positive("output.status_hold_s", status_hold_s);
 }
 
-struct InsEstimator::Pending {
-  enum Kind { kGnss, kFix } kind = kGnss;
-  GpsTime t;
-  ObsEpoch obs;
-  PositionFix fix;
-};
 
 InsEstimator::InsEstimator(const InsEstimatorOptions& opt, const InsGnssInputs& gnss)
     : opt_(opt),
@@ -51,8 +49,15 @@ InsEstimator::InsEstimator(const InsEstimatorOptions& opt, const InsGnssInputs& 
       short_window_(std::make_unique<ImuWindow>(opt.vehicle.zupt_accel_window_s)),
       lc_(opt.lc),
       vehicle_(opt.vehicle) {
+  // gil and lio are ppp_ins and ins_only with the LiDAR.
+  if (opt_.mode == "gil" || opt_.mode == "lio") {
+    use_lidar_ = true;
+    opt_.mode = opt_.mode == "gil" ? "ppp_ins" : "ins_only";
+    lidar_ = std::make_unique<LidarUpdater>(opt_.lidar_update, opt_.T_b_l);
+    history_.resize(kPoseHistory);
+  }
   if (opt_.mode != "ppp_ins" && opt_.mode != "lc_ins" && opt_.mode != "ins_only")
-    throw Error("InsEstimator: unknown mode '" + opt_.mode + "' (ppp_ins, lc_ins, ins_only)");
+    throw Error("InsEstimator: unknown mode '" + opt_.mode + "' (ppp_ins, lc_ins, ins_only, gil, lio)");
   if (gnss_.broadcast && gnss_.klobuchar) spp_ = std::make_unique<SppSolver>(opt_.spp, opt_.signals, *gnss_.broadcast, *gnss_.klobuchar);
   if (opt_.mode == "ppp_ins") {
     if (!gnss_.precise || !gnss_.header || !spp_) throw Error("mode ppp_ins needs observations, broadcast and precise orbits/clocks (input.obs, input.nav, input.sp3)");
@@ -99,6 +104,8 @@ void InsEstimator::restart(const std::string& why) {
   have_doppler_t_ = false;  // the drift block went with the state: the next Doppler epoch starts it again
   state_.clear();
   pending_.clear();
+  if (lidar_) lidar_->reset();
+  history_size_ = 0;
   if (ppp_) ppp_ = std::make_unique<PppUpdater>(opt_.ppp, opt_.signals, *gnss_.precise, gnss_.antennas, gnss_.biases, *gnss_.header);
   ++epoch_failures_["filter restarted: " + why];
   warn(to_string(nav_.t) + ": filter restarted: " + why);
@@ -114,6 +121,7 @@ void InsEstimator::fold(const char* updater) {
     return;
   }
   if (ppp_ && ppp_started_) ppp_->fold(state_);
+  if (lidar_) lidar_->fold(state_);
   if (doppler_) doppler_->fold(state_);  // (nothing without the drift block)
   state_.clear_dx();
   if (!state_.healthy()) {
@@ -197,11 +205,16 @@ void InsEstimator::propagate(const ImuRecord& part) {
   prev_comp_ = c;
   have_prev_ = true;
   w_ib_b_ = w;
-  if (!nav_.p_ecef.allFinite() || !nav_.v_ecef.allFinite() || !nav_.R_e_b.allFinite()) restart("non-finite navigation state");
+  if (!nav_.p_ecef.allFinite() || !nav_.v_ecef.allFinite() || !nav_.R_e_b.allFinite()) {
+    restart("non-finite navigation state");
+    return;
+  }
+  if (use_lidar_) push_pose_history();
 }
 
 void InsEstimator::apply(const Pending& m) {
   if (m.kind == Pending::kGnss) apply_gnss(m.obs);
+  else if (m.kind == Pending::kLidar) apply_lidar(m.sweep);
   else apply_fix(m.fix);
 }
 

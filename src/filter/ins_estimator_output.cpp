@@ -106,6 +106,9 @@ bool InsEstimator::heading_from_velocity(const Eigen::Vector3d& v_ecef, double v
 
 void InsEstimator::reset_from_gnss(const Eigen::Vector3d& p_ant, const Eigen::Matrix3d& cov_p, const std::optional<Eigen::Vector3d>& v,
                                    const Eigen::Matrix3d& cov_v, std::optional<double> heading, double heading_sigma) {
+  // The pose jumps: clones and the de-skew history of the old pose would contradict the new one.
+  if (lidar_) lidar_->drop_all(state_);
+  history_size_ = 0;
   InsMatrix Phi = InsMatrix::Identity(n_, n_), Q = InsMatrix::Zero(n_, n_);
   double dpsi = 0.0;
   Eigen::Matrix3d Rz = Eigen::Matrix3d::Identity();

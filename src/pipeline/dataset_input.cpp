@@ -107,6 +107,14 @@ void apply_dataset(Config& cfg, const DatasetInput& d) {
           std::vector<std::string>{strprintf("%.6f", d.p_b_antenna_m.x()), strprintf("%.6f", d.p_b_antenna_m.y()),
                                    strprintf("%.6f", d.p_b_antenna_m.z())},
           where);
+  if (!d.lidar_index.empty()) cfg.set("input.lidar_index", d.lidar_index, where);
+  std::vector<std::string> r;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) r.push_back(strprintf("%.17g", d.R_b_l(i, j)));
+  cfg.set("extrinsics.R_b_l_row_major", r, where);
+  cfg.set("extrinsics.p_b_l_m",
+          std::vector<std::string>{strprintf("%.6f", d.p_b_l_m.x()), strprintf("%.6f", d.p_b_l_m.y()), strprintf("%.6f", d.p_b_l_m.z())},
+          where);
 }
 
 }  // namespace gilnav

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "gilnav/core/error.hpp"
 #include "gilnav/filter/estimator.hpp"
 #include "gilnav/pipeline/run_config.hpp"
 
@@ -121,6 +122,61 @@ void PositionFixSource::feed_next(Estimator& est) {
   const PositionFix f = position_fix_from_epoch(traj_.epochs[next_++], sigma_, vsigma_);
   ++counts_["position fixes fed"];
   est.feed(f);
+}
+
+LidarSweepSource::LidarSweepSource(const std::string& index_path, const RunOptions& run, double rotation_hz)
+    : index_path_(index_path), run_(run), period_s_(1.0 / rotation_hz) {
+  const size_t slash = index_path.find_last_of('/');
+  dir_ = slash == std::string::npos ? std::string(".") : index_path.substr(0, slash);
+  entries_ = read_scan_index_csv(index_path);
+}
+
+std::optional<GpsTime> LidarSweepSource::peek() {
+  while (!have_ && next_ < entries_.size()) {
+    const ScanIndexEntry& e = entries_[next_++];
+    const auto t0 = GpsTime::checked_from_week_tow(e.gps_week, e.tow_s);
+    const std::string path = e.file.empty() || e.file[0] == '/' ? e.file : dir_ + "/" + e.file;
+    if (!t0) {
+      ++counts_["lidar sweeps with a bad time (skipped)"];
+      warnings_.push_back(index_path_ + ": scan " + std::to_string(e.index) + ": bad GPS week / time of week; skipped");
+      continue;
+    }
+    if (run_.start && *t0 < *run_.start) continue;
+    if (run_.end && *t0 > *run_.end) {
+      next_ = entries_.size();
+      break;
+    }
+    if (have_last_ && !(*t0 > last_)) {
+      ++counts_["lidar sweeps not after the previous one (skipped)"];
+      warnings_.push_back(index_path_ + ": scan " + std::to_string(e.index) + " at " + to_string(*t0) +
+                          (*t0 == last_ ? " repeats the previous time" : " goes back in time") + "; skipped");
+      continue;
+    }
+    try {
+      int dropped = 0;
+      sweep_ = read_point_cloud(path, &dropped);
+      if (dropped > 0) counts_["lidar points non-finite (dropped)"] += dropped;
+    } catch (const Error& ex) {
+      ++counts_["lidar sweeps unreadable (skipped)"];
+      warnings_.push_back(std::string(ex.what()) + "; sweep skipped");
+      continue;
+    }
+    sweep_.t_start = *t0;
+    sweep_.duration_s = period_s_;
+    sweep_.source = path;
+    last_ = *t0;
+    have_last_ = true;
+    ++counts_["lidar sweeps read"];
+    have_ = true;
+  }
+  if (!have_) return std::nullopt;
+  return sweep_.t_end();
+}
+
+void LidarSweepSource::feed_next(Estimator& est) {
+  if (!peek()) return;
+  have_ = false;
+  est.feed(sweep_);
 }
 
 }  // namespace gilnav

@@ -81,15 +81,16 @@ struct Replay {
 
 void Replay::open_inputs() {
   const bool ins = cfg.run.ins_mode();
-  const bool use_obs = cfg.run.mode != "lc_ins" && !(cfg.run.mode == "ins_only" && cfg.input.obs.empty());
-  const bool use_fixes = cfg.run.mode == "lc_ins" || (cfg.run.mode == "ins_only" && cfg.input.obs.empty());
+  const bool free_ins = cfg.run.mode == "ins_only" || cfg.run.mode == "lio";  // GNSS only for the alignment
+  const bool use_obs = cfg.run.mode != "lc_ins" && !(free_ins && cfg.input.obs.empty());
+  const bool use_fixes = cfg.run.mode == "lc_ins" || (free_ins && cfg.input.obs.empty());
   if (use_obs && cfg.input.obs.empty()) throw Error("input.obs: no observation file given (mode " + cfg.run.mode + ")");
   if (use_fixes && cfg.input.position_fixes.empty())
     throw Error("input.position_fixes: no position file given (mode " + cfg.run.mode +
                 " needs positions of another solution, e.g. an RTKLIB .pos)");
   if (ins && cfg.imu.file.empty()) throw Error("imu.file: no IMU file given (mode " + cfg.run.mode + ")");
   if (use_obs) {
-    const bool ppp = cfg.run.mode != "spp" && cfg.run.mode != "ins_only";
+    const bool ppp = cfg.run.mode != "spp" && cfg.run.mode != "ins_only" && cfg.run.mode != "lio";
     products = GnssProducts::load(cfg.input, ppp, cfg.ephemeris);
     reader = std::make_unique<RinexObsReader>(cfg.input.obs);
     auto s = std::make_unique<GnssObsSource>(*reader, cfg.run, outages);
@@ -99,6 +100,11 @@ void Replay::open_inputs() {
   if (use_fixes)
     sources.push_back(std::make_unique<PositionFixSource>(cfg.input.position_fixes, outages, cfg.lc.default_sigma_m,
                                                           cfg.lc.default_velocity_sigma_m_s));
+  if (cfg.run.lidar_mode()) {
+    if (cfg.input.lidar_index.empty())
+      throw Error("input.lidar_index: no LiDAR sweep index given (mode " + cfg.run.mode + "; `replay --dataset` sets it from the manifest)");
+    sources.push_back(std::make_unique<LidarSweepSource>(cfg.input.lidar_index, cfg.run, cfg.lidar.geometry.rotation_hz));
+  }
   if (ins) {
     auto s = std::make_unique<ImuSource>(cfg.imu);
     imu_source = s.get();

@@ -25,10 +25,19 @@ void InputOptions::load(Config& cfg) {
   cfg.get("input.receiver_antenna", receiver_antenna);
   cfg.get("input.code_biases", code_biases);
   cfg.get("input.position_fixes", position_fixes);
+  cfg.get("input.lidar_index", lidar_index);
+}
+
+void LidarRunOptions::load(Config& cfg) {
+  cfg.get("lidar.rings", geometry.rings, 0, 256);
+  cfg.get_positive("lidar.rotation_hz", geometry.rotation_hz);
+  cfg.get("lidar.min_features", min_features, 0);
+  features.load(cfg);
+  update.load(cfg);
 }
 
 void RunOptions::load(Config& cfg) {
-  cfg.get("run.mode", mode, {"spp", "ppp_static", "ppp_kinematic", "ppp_ins", "lc_ins", "ins_only"});
+  cfg.get("run.mode", mode, {"spp", "ppp_static", "ppp_kinematic", "ppp_ins", "lc_ins", "ins_only", "gil", "lio"});
   std::vector<std::string> win;
   for (const auto& w : outages) win.push_back(std::to_string(w.first) + ":" + std::to_string(w.second));
   cfg.get("run.outages", win);
@@ -60,6 +69,16 @@ void RunOptions::load(Config& cfg) {
 
 void ExtrinsicsOptions::load(Config& cfg) {
   cfg.get("extrinsics.p_b_antenna_m", p_b_antenna_m);
+  std::vector<double> r(R_b_l.data(), R_b_l.data() + 9);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) r[static_cast<size_t>(3 * i + j)] = R_b_l(i, j);
+  cfg.get("extrinsics.R_b_l_row_major", r);
+  if (r.size() != 9) throw ConfigError(cfg.origin(), "extrinsics.R_b_l_row_major", "needs 9 numbers (row-major 3x3)");
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) R_b_l(i, j) = r[static_cast<size_t>(3 * i + j)];
+  if (!((R_b_l.transpose() * R_b_l - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-6) || !(R_b_l.determinant() > 0.0))
+    throw ConfigError(cfg.origin(), "extrinsics.R_b_l_row_major", "is not a rotation matrix (orthonormal, determinant +1)");
+  cfg.get("extrinsics.p_b_l_m", p_b_l_m);
 }
 
 RunConfig RunConfig::load(Config& cfg) {
@@ -67,6 +86,7 @@ RunConfig RunConfig::load(Config& cfg) {
   rc.run.load(cfg);
   rc.extrinsics.load(cfg);
   rc.input.load(cfg);
+  rc.lidar.load(cfg);
   rc.output.load(cfg);
   rc.signals.load(cfg);
   rc.ephemeris.load(cfg);
@@ -100,6 +120,12 @@ InsEstimatorOptions ins_estimator_options(const RunConfig& cfg) {
   o.lc = cfg.lc;
   o.vehicle = cfg.vehicle;
   o.p_b_antenna_m = cfg.extrinsics.p_b_antenna_m;
+  o.T_b_l.R_b_l = cfg.extrinsics.R_b_l;
+  o.T_b_l.p_b_l = cfg.extrinsics.p_b_l_m;
+  o.lidar_geometry = cfg.lidar.geometry;
+  o.features = cfg.lidar.features;
+  o.lidar_update = cfg.lidar.update;
+  o.min_features = cfg.lidar.min_features;
   return o;
 }
 

@@ -19,6 +19,7 @@
 namespace gilnav {
 
 struct ObsEpoch;
+struct LidarSweep;
 
 // Receives each solution as it is made (the streaming trajectory writer, an NMEA output, a test).
 class SolutionSink {
@@ -65,6 +66,7 @@ class Estimator {
   virtual void feed(const ImuRecord& imu);
   virtual void feed(const ObsEpoch& epoch);
   virtual void feed(const PositionFix& fix);
+  virtual void feed(const LidarSweep& sweep);
   // End of the input: measurements waiting for the next IMU sample are processed or dropped (counted).
   virtual void finish() {}
   virtual EstimatorStats stats() const = 0;

@@ -11,7 +11,11 @@
 //            the first-band Doppler of the same epoch (DopplerUpdater, broadcast orbits; its clock
 //            drift block folded after every update, restarted with the filter);
 //   lc_ins   loosely coupled: position (and velocity) fixes of another GNSS solution (PositionUpdater);
-//   ins_only GNSS only for the alignment, then free inertial navigation.
+//   ins_only GNSS only for the alignment, then free inertial navigation;
+//   gil      ppp_ins plus the LiDAR (the GIL filter): each sweep de-skewed with the INS poses inside it,
+//            its LOAM features cloned with the IMU pose at the sweep's reference time into a sliding
+//            window and matched against the older clones (LidarUpdater, MSCKF);
+//   lio      ins_only plus the LiDAR: GNSS only for the alignment, then INS + LiDAR.
 // In every mode, from config: zero-velocity and zero-rate updates at rest, non-holonomic constraints
 // while moving (VehicleConstraints).
 //
@@ -41,6 +45,7 @@
 #include "gilnav/filter/doppler_updater.hpp"
 #include "gilnav/filter/ekf_state.hpp"
 #include "gilnav/filter/estimator.hpp"
+#include "gilnav/filter/lidar_updater.hpp"
 #include "gilnav/filter/position_updater.hpp"
 #include "gilnav/filter/ppp_updater.hpp"
 #include "gilnav/filter/spp.hpp"
@@ -48,7 +53,10 @@
 #include "gilnav/gnss/doppler_velocity.hpp"
 #include "gilnav/ins/ins_error_model.hpp"
 #include "gilnav/ins/nav_state.hpp"
+#include "gilnav/io/lidar_sweep.hpp"
 #include "gilnav/io/rinex_obs.hpp"
+#include "gilnav/lidar/feature_extraction.hpp"
+#include "gilnav/lidar/sweep_preparation.hpp"
 
 namespace gilnav {
 
@@ -69,7 +77,7 @@ struct InsFilterOptions {
 };
 
 struct InsEstimatorOptions {
-  std::string mode = "ppp_ins";  // ppp_ins | lc_ins | ins_only
+  std::string mode = "ppp_ins";  // ppp_ins | lc_ins | ins_only | gil | lio
   InsOptions ins;
   InsFilterOptions filter;
   SignalPriorities signals;
@@ -80,6 +88,12 @@ struct InsEstimatorOptions {
   PositionUpdateOptions lc;
   VehicleConstraintOptions vehicle;
   Eigen::Vector3d p_b_antenna_m = Eigen::Vector3d::Zero();  // IMU -> antenna reference point, body FRD
+  // LiDAR (modes gil, lio): extrinsic T_imu_lidar, sensor geometry, features, window and update.
+  Extrinsic T_b_l;
+  LidarGeometry lidar_geometry;
+  FeatureOptions features;
+  LidarUpdateOptions lidar_update;
+  int min_features = 30;  // lidar.min_features: a sweep with fewer (edges + planes) is skipped as featureless
 };
 
 // What the GNSS side needs (ppp_ins; the GNSS alignment of the other modes when they get observations).
@@ -101,6 +115,7 @@ class InsEstimator final : public Estimator {
   void feed(const ImuRecord& imu) override;
   void feed(const ObsEpoch& epoch) override;
   void feed(const PositionFix& fix) override;
+  void feed(const LidarSweep& sweep) override;
   void finish() override;
   EstimatorStats stats() const override;
   bool publishes_velocity() const override { return true; }
@@ -119,6 +134,10 @@ class InsEstimator final : public Estimator {
   void apply_gnss(const ObsEpoch& ep);
   void apply_doppler(const ObsEpoch& ep);
   void apply_fix(const PositionFix& fix);
+  void apply_lidar(const LidarSweep& sweep);
+  // The sensor's motion inside the sweep from the pose history; false when the history does not cover it.
+  bool sweep_motion(const LidarSweep& sweep);
+  void push_pose_history();
   void vehicle_updates(const ImuRecord& raw);
   // Folds the INS part of dx into the nominal state (the updaters fold their own), checks P.
   void fold(const char* updater);
@@ -163,6 +182,23 @@ class InsEstimator final : public Estimator {
   std::unique_ptr<PppUpdater> ppp_;
   bool ppp_started_ = false;
   GpsTime last_gnss_t_;
+  // LiDAR (gil, lio).
+  bool use_lidar_ = false;
+  std::unique_ptr<LidarUpdater> lidar_;
+  bool have_lidar_t_ = false;
+  GpsTime last_lidar_t_;
+  struct PoseSample {
+    GpsTime t;
+    Eigen::Matrix3d R_e_b;
+    Eigen::Vector3d p_ecef;
+  };
+  std::vector<PoseSample> history_;  // ring buffer of the last IMU poses (de-skew)
+  size_t history_next_ = 0, history_size_ = 0;
+  std::vector<PointXYZIRT> sweep_points_;  // work buffers (capacity kept)
+  LidarSweep scratch_sweep_;
+  long lidar_correspondences_ = 0, lidar_gated_ = 0;
+  SweepMotion motion_;
+  FeatureCloud features_;
   std::unique_ptr<DopplerUpdater> doppler_;  // ppp_ins with doppler.enabled
   bool have_doppler_t_ = false;
   GpsTime last_doppler_t_;

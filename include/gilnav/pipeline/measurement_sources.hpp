@@ -12,6 +12,8 @@
 #include "gilnav/core/time.hpp"
 #include "gilnav/io/imu_file.hpp"
 #include "gilnav/io/imu_reader.hpp"
+#include "gilnav/io/lidar_sweep.hpp"
+#include "gilnav/io/point_cloud.hpp"
 #include "gilnav/io/position_fix.hpp"
 #include "gilnav/io/rinex_obs.hpp"
 
@@ -97,6 +99,29 @@ class PositionFixSource final : public MeasurementSource {
   Trajectory traj_;
   size_t next_ = 0;
   double sigma_, vsigma_;
+};
+
+// LiDAR sweeps listed in an index CSV (scan,gps_week,tow_s,file; files relative to the index): each file
+// read when it is next (one sweep in memory), announced at its end time t_start + 1 / rotation_hz (the
+// de-skew reference), inside the run's span. An unreadable file, a time that does not increase, an
+// empty sweep: skipped with a warning naming the file, counted.
+class LidarSweepSource final : public MeasurementSource {
+ public:
+  LidarSweepSource(const std::string& index_path, const RunOptions& run, double rotation_hz);
+  std::optional<GpsTime> peek() override;
+  void feed_next(Estimator& est) override;
+  int priority() const override { return 3; }
+
+ private:
+  std::string dir_, index_path_;
+  const RunOptions& run_;
+  double period_s_;
+  std::vector<ScanIndexEntry> entries_;
+  size_t next_ = 0;
+  LidarSweep sweep_;
+  bool have_ = false;
+  GpsTime last_;
+  bool have_last_ = false;
 };
 
 }  // namespace gilnav

@@ -42,21 +42,24 @@ struct InputOptions {
   std::string receiver_antenna;          // ANTEX or NGS .pcv with the receiver antenna
   std::vector<std::string> code_biases;  // CODE DCB or Bias-SINEX files
   std::string position_fixes;            // positions of another solution for lc_ins (RTKLIB .pos, trajectory CSV)
+  std::string lidar_index;               // LiDAR sweeps for gil / lio: index CSV (scan,gps_week,tow_s,file; io/point_cloud.hpp)
   // Keys: input.obs, input.nav, input.sp3, input.clk, input.satellite_antex, input.receiver_antenna,
-  // input.code_biases, input.position_fixes (the IMU file is imu.file, with its layout: ImuInputOptions)
+  // input.code_biases, input.position_fixes, input.lidar_index (the IMU file is imu.file, with its layout: ImuInputOptions)
   void load(Config& cfg);
 };
 
 // What to run and over which span.
 struct RunOptions {
-  // spp | ppp_static | ppp_kinematic (GNSS only) | ppp_ins | lc_ins | ins_only (INS filters)
+  // spp | ppp_static | ppp_kinematic (GNSS only) | ppp_ins | lc_ins | ins_only (INS filters) |
+  // gil (PPP + INS + LiDAR) | lio (INS + LiDAR; GNSS only for the alignment)
   std::string mode = "spp";
   std::optional<GpsTime> start, end;  // GPST; default: the whole file
   double interval_s = 0.0;            // process every epoch whose time is a multiple (0: all)
   // GNSS outages: GPST time-of-week windows "TOW0:TOW1" [s] in which every GNSS input (observations,
   // position fixes) is cut, in every mode (--outage on the command line adds to them).
   std::vector<std::pair<double, double>> outages;
-  bool ins_mode() const { return mode == "ppp_ins" || mode == "lc_ins" || mode == "ins_only"; }
+  bool ins_mode() const { return mode == "ppp_ins" || mode == "lc_ins" || mode == "ins_only" || lidar_mode(); }
+  bool lidar_mode() const { return mode == "gil" || mode == "lio"; }
   // Keys: run.mode, run.start_week, run.start_tow, run.end_week, run.end_tow, run.interval_s, run.outages
   void load(Config& cfg);
 };
@@ -67,7 +70,20 @@ struct ExtrinsicsOptions {
   // their antenna solution to the IMU point assuming a level vehicle, which is exact for the vertical
   // component only (a horizontal part is reported in the run summary and left uncorrected).
   Eigen::Vector3d p_b_antenna_m = Eigen::Vector3d::Zero();
-  void load(Config& cfg);  // key: extrinsics.p_b_antenna_m
+  // T_imu_lidar: LiDAR -> body rotation (row-major 3x3, orthonormal) and the LiDAR origin in the body [m].
+  Eigen::Matrix3d R_b_l = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d p_b_l_m = Eigen::Vector3d::Zero();
+  void load(Config& cfg);  // keys: extrinsics.p_b_antenna_m, extrinsics.R_b_l_row_major, extrinsics.p_b_l_m
+};
+
+// The LiDAR of gil / lio: sensor geometry (for sweeps without per-point ring/time), sweep length, the
+// features, the window and its update.
+struct LidarRunOptions {
+  LidarGeometry geometry;  // lidar.rings (0 = estimate), lidar.rotation_hz
+  int min_features = 30;   // lidar.min_features
+  FeatureOptions features;  // lidar.features.*
+  LidarUpdateOptions update;  // lidar.update.*, lidar.match.*
+  void load(Config& cfg);
 };
 
 struct RunConfig {
@@ -87,6 +103,7 @@ struct RunConfig {
   DopplerVelocityOptions doppler;
   DopplerUpdateOptions doppler_update;
   ImuInputOptions imu;
+  LidarRunOptions lidar;
 
   // Reads every module's section and rejects unknown keys. Throws ConfigError naming key and file:line.
   static RunConfig load(Config& cfg);

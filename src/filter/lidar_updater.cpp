@@ -1,0 +1,265 @@
+#include "gilnav/filter/lidar_updater.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+#include "gilnav/core/config.hpp"
+#include "gilnav/core/error.hpp"
+#include "gilnav/core/rotation.hpp"
+
+namespace gilnav {
+
+void LidarUpdateOptions::load(Config& cfg) {
+  cfg.get("lidar.update.enabled", enabled);
+  cfg.get("lidar.update.use_lines", use_lines);
+  cfg.get("lidar.update.use_planes", use_planes);
+  cfg.get("lidar.update.window_size", window_size, 2, 30);
+  cfg.get_positive("lidar.update.sigma_line_m", sigma_line_m);
+  cfg.get_positive("lidar.update.sigma_plane_m", sigma_plane_m);
+  cfg.get("lidar.update.correspondence_gate_probability", correspondence_probability, 0.5, 0.999999);
+  cfg.get("lidar.update.frame_gate_probability", frame_probability, 0.5, 0.999999);
+  cfg.get("lidar.update.min_correspondences", min_correspondences, 1);
+  cfg.get_positive("lidar.update.degeneracy_length_m", degeneracy_length_m);
+  cfg.get_positive("lidar.update.degeneracy_sigma_m", degeneracy_sigma_m);
+  match.load(cfg);
+}
+
+const char* lidar_outcome_name(LidarFrameResult::Outcome o) {
+  switch (o) {
+    case LidarFrameResult::Outcome::Applied: return "applied";
+    case LidarFrameResult::Outcome::FirstFrame: return "first frame of the window";
+    case LidarFrameResult::Outcome::NoCorrespondences: return "too few correspondences";
+    case LidarFrameResult::Outcome::Rejected: return "rejected";
+    case LidarFrameResult::Outcome::NoRoom: return "no room in the state for a clone";
+    case LidarFrameResult::Outcome::Disabled: return "disabled";
+  }
+  return "?";
+}
+
+LidarUpdater::LidarUpdater(const LidarUpdateOptions& opt, const Extrinsic& ext)
+    : opt_(opt), ext_(ext), gate_corr_(opt.correspondence_probability), gate_frame_(opt.frame_probability) {
+  rows_H_.reserve(static_cast<size_t>(6 * opt.window_size));
+  rows_r_.reserve(static_cast<size_t>(6 * opt.window_size));
+  rows_pair_.reserve(static_cast<size_t>(6 * opt.window_size));
+}
+
+LidarUpdater::~LidarUpdater() = default;
+
+void LidarUpdater::reset() {
+  while (!window_.empty()) {
+    spare_.push_back(std::move(window_.front().frame));
+    window_.pop_front();
+  }
+}
+
+void LidarUpdater::drop_all(EkfState& state) {
+  for (const Clone& c : window_) state.remove_block({kBlockLidarClone, c.id});
+  reset();
+}
+
+void LidarUpdater::fold(const EkfState& state) {
+  for (Clone& c : window_) {
+    const int col = state.column({kBlockLidarClone, c.id});
+    if (col < 0) continue;
+    const Eigen::Vector3d dth = state.dx().segment<3>(col), dp = state.dx().segment<3>(col + 3);
+    c.pose.R = so3_exp(dth) * c.pose.R;
+    c.pose.p += dp;
+  }
+}
+
+bool LidarUpdater::accumulate_pair(const EkfState& state, const Clone& ci, const Clone& cj, const FeatureCloud& f,
+                                   LidarFrameResult& res) {
+  A_.setZero();
+  B_.setZero();
+  c_.setZero();
+  rr_ = 0.0;
+  m_ = 0;
+  const int col_i = state.column({kBlockLidarClone, ci.id}), col_j = state.column({kBlockLidarClone, cj.id});
+  if (col_i < 0 || col_j < 0) return false;
+  Eigen::Matrix<double, 12, 12> P;
+  P.topLeftCorner<6, 6>() = state.P().block<6, 6>(col_i, col_i);
+  P.topRightCorner<6, 6>() = state.P().block<6, 6>(col_i, col_j);
+  P.bottomLeftCorner<6, 6>() = state.P().block<6, 6>(col_j, col_i);
+  P.bottomRightCorner<6, 6>() = state.P().block<6, 6>(col_j, col_j);
+  int used = 0;
+  if (opt_.use_lines) {
+    const double var = opt_.sigma_line_m * opt_.sigma_line_m, w = 1.0 / opt_.sigma_line_m;
+    const double thr = gate_corr_.threshold(2);
+    LineFeature line;
+    Eigen::Matrix<double, 2, 6> Hi, Hj;
+    Eigen::Matrix<double, 2, 12> H;
+    for (const Eigen::Vector3d& x : f.edges) {
+      const Eigen::Vector3d q = point_in_frame(ci.pose, cj.pose, ext_, x);
+      if (!ci.frame.match_line(q, opt_.match, &line)) {
+        ++res.unmatched;
+        continue;
+      }
+      // Innovation: the point lies on the line (0) minus the prediction.
+      const Eigen::Vector2d r = -point_to_line_residual(ci.pose, cj.pose, ext_, x, line, &Hi, &Hj);
+      H << Hi, Hj;
+      Eigen::Matrix2d S = H * P * H.transpose();
+      S.diagonal().array() += var;
+      const double nis = r.dot(S.ldlt().solve(r));
+      if (!(nis <= thr)) {
+        ++res.gated;
+        continue;
+      }
+      Hi *= w;
+      Hj *= w;
+      const Eigen::Vector2d rw = r * w;
+      A_.noalias() += Hj.transpose() * Hj;
+      B_.noalias() += Hj.transpose() * Hi;
+      c_.noalias() += Hj.transpose() * rw;
+      rr_ += rw.squaredNorm();
+      m_ += 2;
+      ++used;
+    }
+  }
+  if (opt_.use_planes) {
+    const double var = opt_.sigma_plane_m * opt_.sigma_plane_m, w = 1.0 / opt_.sigma_plane_m;
+    const double thr = gate_corr_.threshold(1);
+    PlaneFeature plane;
+    Eigen::Matrix<double, 1, 6> Hi, Hj;
+    Eigen::Matrix<double, 1, 12> H;
+    for (const Eigen::Vector3d& x : f.planes) {
+      const Eigen::Vector3d q = point_in_frame(ci.pose, cj.pose, ext_, x);
+      if (!ci.frame.match_plane(q, opt_.match, &plane)) {
+        ++res.unmatched;
+        continue;
+      }
+      const double r = -point_to_plane_residual(ci.pose, cj.pose, ext_, x, plane, &Hi, &Hj);
+      H << Hi, Hj;
+      const double S = (H * P * H.transpose())(0, 0) + var;
+      if (!(r * r / S <= thr)) {
+        ++res.gated;
+        continue;
+      }
+      Hi *= w;
+      Hj *= w;
+      A_.noalias() += Hj.transpose() * Hj;
+      B_.noalias() += Hj.transpose() * Hi;
+      c_.noalias() += Hj.transpose() * (r * w);
+      rr_ += r * r * w * w;
+      m_ += 1;
+      ++used;
+    }
+  }
+  res.correspondences += used;
+  return used >= opt_.min_correspondences;
+}
+
+int LidarUpdater::append_pair_rows(const Clone& ci, const Clone& cj, LidarFrameResult& res) {
+  (void)cj;
+  // Directions of the relative pose in comparable units: attitude columns times a length.
+  Eigen::Matrix<double, 6, 1> s;
+  s << Eigen::Vector3d::Constant(opt_.degeneracy_length_m), Eigen::Vector3d::Ones();
+  const Eigen::Matrix<double, 6, 6> As = s.asDiagonal() * A_ * s.asDiagonal();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(As);
+  if (es.info() != Eigen::Success) return 0;
+  const double lambda_min = 1.0 / (opt_.degeneracy_sigma_m * opt_.degeneracy_sigma_m);
+  int added = 0, dropped = 0;
+  const int pair = static_cast<int>(std::find_if(window_.begin(), window_.end(), [&](const Clone& c) { return c.id == ci.id; }) -
+                                    window_.begin());
+  for (int k = 0; k < 6; ++k) {
+    const double lambda = es.eigenvalues()(k);
+    if (!(lambda > lambda_min) || !std::isfinite(lambda)) {
+      ++dropped;
+      continue;
+    }
+    // Row along u_k = H_j S v_k / sqrt(lambda): w_k = S v_k / sqrt(lambda).
+    const Eigen::Matrix<double, 6, 1> wk = s.asDiagonal() * es.eigenvectors().col(k) / std::sqrt(lambda);
+    Eigen::Matrix<double, 1, 12> row;
+    row.head<6>() = wk.transpose() * B_;
+    row.tail<6>() = wk.transpose() * A_;
+    rows_H_.push_back(row);
+    rows_r_.push_back(wk.dot(c_));
+    rows_pair_.push_back(pair);
+    ++added;
+  }
+  res.degenerate_directions += dropped;
+  if (dropped > 0) ++res.degenerate_pairs;
+  return added;
+}
+
+LidarFrameResult LidarUpdater::process(EkfState& state, const GpsTime& t, const Eigen::Matrix3d& R_e_b, const Eigen::Vector3d& p_ecef,
+                                       int att_col, int pos_col, const FeatureCloud& features) {
+  LidarFrameResult res;
+  const StateBlock* ins = state.block({kBlockIns, 0});
+  if (!ins) throw Error("LidarUpdater::process: the state has no INS block");
+  // Room for the new clone: the oldest beyond the window goes first.
+  while (static_cast<int>(window_.size()) >= opt_.window_size) {
+    state.remove_block({kBlockLidarClone, window_.front().id});
+    spare_.push_back(std::move(window_.front().frame));
+    window_.pop_front();
+  }
+  // Drop clones whose blocks the state no longer has (a restart elsewhere).
+  window_.erase(std::remove_if(window_.begin(), window_.end(), [&](const Clone& c) { return !state.has({kBlockLidarClone, c.id}); }),
+                window_.end());
+  ins = state.block({kBlockIns, 0});
+  J_clone_.setZero(6, ins->size);
+  J_clone_.block<3, 3>(0, att_col).setIdentity();
+  J_clone_.block<3, 3>(3, pos_col).setIdentity();
+  Q_clone_.setZero(6, 6);
+  const int id = next_id_++;
+  if (!state.augment({kBlockLidarClone, id}, {{kBlockIns, 0}}, J_clone_, Q_clone_)) {
+    res.outcome = LidarFrameResult::Outcome::NoRoom;
+    return res;
+  }
+  Clone cj;
+  cj.id = id;
+  cj.t = t;
+  cj.pose.R = R_e_b;
+  cj.pose.p = p_ecef;
+  if (!spare_.empty()) {
+    cj.frame = std::move(spare_.back());
+    spare_.pop_back();
+  }
+  cj.frame.build(features);
+  window_.push_back(std::move(cj));
+  const Clone& newest = window_.back();
+  if (!opt_.enabled) {
+    res.outcome = LidarFrameResult::Outcome::Disabled;
+    return res;
+  }
+  if (window_.size() < 2) {
+    res.outcome = LidarFrameResult::Outcome::FirstFrame;
+    return res;
+  }
+  rows_H_.clear();
+  rows_r_.clear();
+  rows_pair_.clear();
+  for (size_t k = 0; k + 1 < window_.size(); ++k) {
+    ++res.pairs;
+    if (accumulate_pair(state, window_[k], newest, features, res)) append_pair_rows(window_[k], newest, res);
+  }
+  res.rows = static_cast<int>(rows_H_.size());
+  if (res.rows == 0) {
+    res.outcome = LidarFrameResult::Outcome::NoCorrespondences;
+    return res;
+  }
+  // Blocks: the older clones with rows, then the newest.
+  std::vector<std::pair<BlockKey, int>> blocks;
+  std::vector<int> block_of_pair(window_.size(), -1);
+  for (int p : rows_pair_)
+    if (block_of_pair[static_cast<size_t>(p)] < 0) {
+      block_of_pair[static_cast<size_t>(p)] = static_cast<int>(blocks.size());
+      blocks.push_back({{kBlockLidarClone, window_[static_cast<size_t>(p)].id}, 6});
+    }
+  const int jb = static_cast<int>(blocks.size());
+  blocks.push_back({{kBlockLidarClone, newest.id}, 6});
+  meas_.resize(res.rows, blocks);
+  for (int r = 0; r < res.rows; ++r) {
+    const size_t k = static_cast<size_t>(r);
+    meas_.H_block(block_of_pair[static_cast<size_t>(rows_pair_[k])]).row(r) = rows_H_[k].head<6>();
+    meas_.H_block(jb).row(r) = rows_H_[k].tail<6>();
+    meas_.residual()(r) = rows_r_[k];
+  }
+  meas_.R().setIdentity();
+  res.update = state.update(meas_, &gate_frame_, &res.nis);
+  res.outcome = res.update == UpdateOutcome::Applied ? LidarFrameResult::Outcome::Applied : LidarFrameResult::Outcome::Rejected;
+  return res;
+}
+
+}  // namespace gilnav
