@@ -95,7 +95,38 @@ void write_pcd_binary(const std::string& path, const std::vector<PointXYZIRT>& p
   if (!f) throw Error("write failed: " + path);
 }
 
-std::vector<PointXYZIRT> read_pcd(const std::string& path) {
+// LZF decompression (the liblzf format PCL's binary_compressed uses): control byte c < 32 copies c + 1
+// literal bytes; otherwise a back reference of length (c >> 5) + 2 (7: plus the next byte) at offset
+// ((c & 31) << 8) + next byte + 1 behind the output. False when the data is inconsistent.
+static bool lzf_decompress(const unsigned char* in, size_t in_len, unsigned char* out, size_t out_len) {
+  size_t ip = 0, op = 0;
+  while (ip < in_len) {
+    const unsigned c = in[ip++];
+    if (c < 32) {
+      const size_t len = c + 1;
+      if (ip + len > in_len || op + len > out_len) return false;
+      std::memcpy(out + op, in + ip, len);
+      ip += len;
+      op += len;
+    } else {
+      size_t len = c >> 5;
+      if (len == 7) {
+        if (ip >= in_len) return false;
+        len += in[ip++];
+      }
+      len += 2;
+      if (ip >= in_len) return false;
+      const size_t back = ((c & 31u) << 8) + in[ip++] + 1;
+      if (back > op || op + len > out_len) return false;
+      for (size_t k = 0; k < len; ++k, ++op) out[op] = out[op - back];
+    }
+  }
+  return op == out_len;
+}
+
+std::vector<PointXYZIRT> read_pcd(const std::string& path) { return read_pcd(path, nullptr, nullptr); }
+
+std::vector<PointXYZIRT> read_pcd(const std::string& path, bool* has_ring, bool* has_time) {
   std::ifstream f(path, std::ios::binary);
   if (!f) throw Error("cannot open " + path);
   std::vector<Field> fields;
@@ -165,7 +196,40 @@ std::vector<PointXYZIRT> read_pcd(const std::string& path) {
   if (!have_xyz[0] || !have_xyz[1] || !have_xyz[2]) throw ParseError(path, 0, "PCD without fields x y z");
 
   std::vector<PointXYZIRT> out(static_cast<size_t>(points));
-  if (data == "binary") {
+  if (has_ring) *has_ring = false;
+  if (has_time) *has_time = false;
+  for (const auto& fd : fields) {
+    if (slot_of(fd.name) == 4 && has_ring) *has_ring = true;
+    if (slot_of(fd.name) == 5 && has_time) *has_time = true;
+  }
+  if (data == "binary_compressed") {
+    // uint32 compressed size, uint32 uncompressed size, LZF data; fields stored one after another
+    // (all x, then all y, ...).
+    unsigned char sz[8];
+    f.read(reinterpret_cast<char*>(sz), 8);
+    if (f.gcount() != 8) throw ParseError(path, 0, "PCD binary_compressed data truncated (no size words)");
+    const size_t csize = get_le(sz, 4), usize = get_le(sz + 4, 4);
+    if (usize != record * out.size())
+      throw ParseError(path, 0, "PCD binary_compressed size " + std::to_string(usize) + " differs from POINTS * record (" +
+                                    std::to_string(record * out.size()) + ")");
+    std::vector<unsigned char> cbuf(csize), buf(usize);
+    f.read(reinterpret_cast<char*>(cbuf.data()), static_cast<std::streamsize>(csize));
+    if (static_cast<size_t>(f.gcount()) != csize)
+      throw ParseError(path, 0, "PCD binary_compressed data truncated (" + std::to_string(f.gcount()) + " of " +
+                                    std::to_string(csize) + " bytes)");
+    if (usize > 0 && !lzf_decompress(cbuf.data(), csize, buf.data(), usize))
+      throw ParseError(path, 0, "PCD binary_compressed data is corrupt (LZF)");
+    size_t base = 0;
+    for (const auto& fd : fields) {
+      const int s = slot_of(fd.name);
+      const size_t stride = static_cast<size_t>(fd.size) * fd.count;
+      if (s >= 0) {
+        Field one = fd;
+        for (size_t k = 0; k < out.size(); ++k) assign(out[k], s, binary_value(&buf[base + k * stride], one));
+      }
+      base += stride * out.size();
+    }
+  } else if (data == "binary") {
     std::vector<unsigned char> buf(record * out.size());
     f.read(reinterpret_cast<char*>(buf.data()), static_cast<std::streamsize>(buf.size()));
     if (static_cast<size_t>(f.gcount()) != buf.size())
@@ -197,7 +261,7 @@ std::vector<PointXYZIRT> read_pcd(const std::string& path) {
       }
     }
   } else {
-    throw ParseError(path, line_no, "unsupported PCD DATA '" + data + "' (ascii and binary are read)");
+    throw ParseError(path, line_no, "unsupported PCD DATA '" + data + "' (ascii, binary and binary_compressed are read)");
   }
   return out;
 }

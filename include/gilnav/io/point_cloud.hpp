@@ -3,7 +3,7 @@
 //
 // Writer: binary PCD with fields x y z intensity ring time (SIZE 4 4 4 4 2 4, TYPE F F F F U F,
 // COUNT 1 each, WIDTH n, HEIGHT 1, VIEWPOINT 0 0 0 1 0 0 0, POINTS n, DATA binary), records packed
-// (22 bytes) little-endian. Reader: DATA ascii or binary (not binary_compressed), any field layout;
+// (22 bytes) little-endian. Reader: DATA ascii, binary or binary_compressed (LZF), any field layout;
 // x y z are required, intensity/ring/time are taken when present (0 otherwise), other fields skipped.
 #pragma once
 
@@ -23,6 +23,8 @@ struct PointXYZIRT {
 void write_pcd_binary(const std::string& path, const std::vector<PointXYZIRT>& points);
 // Throws ParseError (file, line) for a malformed header or truncated data.
 std::vector<PointXYZIRT> read_pcd(const std::string& path);
+// Same, telling whether the file had ring / time fields (either pointer may be null).
+std::vector<PointXYZIRT> read_pcd(const std::string& path, bool* has_ring, bool* has_time);
 
 struct ScanIndexEntry {
   int index = 0;

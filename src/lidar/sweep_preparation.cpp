@@ -1,0 +1,156 @@
+// Ring / time completion and de-skew of a raw sweep (see sweep_preparation.hpp).
+#include "gilnav/lidar/sweep_preparation.hpp"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+
+#include "gilnav/core/error.hpp"
+
+namespace gilnav {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+
+double elevation(const PointXYZIRT& p) {
+  return std::atan2(double(p.z), std::hypot(double(p.x), double(p.y)));
+}
+
+// Rings from an elevation histogram: 0.05 deg bins, a laser is a run of bins holding at least
+// max(3, 0.1 * mean occupied-bin count) points, runs closer than 2 bins merge. Each point goes to the
+// nearest run (by bin). Returns the number of runs.
+int rings_from_histogram(std::vector<PointXYZIRT>& pts) {
+  const double bin = 0.05 * kDeg;
+  double lo = 1e9, hi = -1e9;
+  for (const auto& p : pts) {
+    const double e = elevation(p);
+    lo = std::min(lo, e);
+    hi = std::max(hi, e);
+  }
+  const int nb = static_cast<int>((hi - lo) / bin) + 1;
+  std::vector<int> hist(static_cast<std::size_t>(nb), 0);
+  for (const auto& p : pts) ++hist[std::min(nb - 1, static_cast<int>((elevation(p) - lo) / bin))];
+  long long occupied = 0, total = 0;
+  for (int h : hist)
+    if (h > 0) {
+      ++occupied;
+      total += h;
+    }
+  const double thr = std::max(3.0, 0.1 * double(total) / double(std::max<long long>(1, occupied)));
+  std::vector<int> run_of(static_cast<std::size_t>(nb), -1);
+  int runs = 0, last_end = -100;
+  for (int b = 0; b < nb; ++b) {
+    if (hist[b] < thr) continue;
+    if (b - last_end > 2) ++runs;
+    for (int k = std::max(0, last_end + 1); k <= b && b - last_end <= 2; ++k) run_of[k] = runs - 1;
+    run_of[b] = runs - 1;
+    last_end = b;
+  }
+  if (runs == 0) {
+    for (auto& p : pts) p.ring = 0;
+    return 1;
+  }
+  // Nearest run for the bins in between.
+  std::vector<int> nearest(run_of);
+  int prev = -1;
+  for (int b = 0; b < nb; ++b) {
+    if (run_of[b] >= 0) prev = b;
+    nearest[b] = prev;
+  }
+  int next = -1;
+  for (int b = nb - 1; b >= 0; --b) {
+    if (run_of[b] >= 0) next = b;
+    const int pb = nearest[b];
+    int choose = pb;
+    if (pb < 0 || (next >= 0 && next - b < b - pb)) choose = next;
+    nearest[b] = run_of[choose];
+  }
+  for (auto& p : pts) p.ring = static_cast<std::uint16_t>(nearest[std::min(nb - 1, static_cast<int>((elevation(p) - lo) / bin))]);
+  return runs;
+}
+
+}  // namespace
+
+int complete_ring_and_time(LidarSweep& sweep, const LidarGeometry& g) {
+  auto& pts = sweep.points;
+  if (g.rings < 0) throw Error("complete_ring_and_time: negative ring count");
+  if (!(g.rotation_hz > 0)) throw Error("complete_ring_and_time: rotation_hz must be positive");
+  int rings = g.rings;
+  if (!sweep.has_ring && !pts.empty()) {
+    if (rings == 0) {
+      rings = rings_from_histogram(pts);
+    } else {
+      double lo = g.min_elevation_deg * kDeg, hi = g.max_elevation_deg * kDeg;
+      if (!(hi > lo)) {  // not given: the data's extremes
+        lo = 1e9;
+        hi = -1e9;
+        for (const auto& p : pts) {
+          lo = std::min(lo, elevation(p));
+          hi = std::max(hi, elevation(p));
+        }
+      }
+      const double step = rings > 1 ? (hi - lo) / (rings - 1) : 1.0;
+      for (auto& p : pts) {
+        const long r = rings > 1 && step > 0 ? std::lround((elevation(p) - lo) / step) : 0;
+        p.ring = static_cast<std::uint16_t>(std::clamp<long>(r, 0, rings - 1));
+      }
+    }
+    sweep.has_ring = true;
+  } else if (rings == 0) {
+    for (const auto& p : pts) rings = std::max(rings, p.ring + 1);
+  }
+  if (!sweep.has_time && !pts.empty()) {
+    const double period = 1.0 / g.rotation_hz;
+    const double az0 = std::atan2(double(pts[0].y), double(pts[0].x));
+    for (auto& p : pts) {
+      const double az = std::atan2(double(p.y), double(p.x));
+      double swept = g.clockwise ? az0 - az : az - az0;
+      swept = std::fmod(swept, 2 * kPi);
+      if (swept < 0) swept += 2 * kPi;
+      p.time = static_cast<float>(swept / (2 * kPi) * period);
+    }
+    sweep.has_time = true;
+  }
+  if (!pts.empty()) {
+    float tmax = 0.0f;
+    for (const auto& p : pts) tmax = std::max(tmax, p.time);
+    if (tmax > 0) sweep.duration_s = tmax;
+  }
+  return std::max(rings, pts.empty() ? g.rings : 1);
+}
+
+void deskew(std::vector<PointXYZIRT>& points, const SweepMotion& m) {
+  const std::size_t n = m.t_s.size();
+  if (n == 0) return;
+  if (m.R_ref_l.size() != n || m.p_ref_l.size() != n) throw Error("deskew: SweepMotion vectors differ in length");
+  for (std::size_t k = 1; k < n; ++k)
+    if (!(m.t_s[k] > m.t_s[k - 1])) throw Error("deskew: SweepMotion times must increase");
+  std::vector<Eigen::Quaterniond> q(n);
+  for (std::size_t k = 0; k < n; ++k) q[k] = Eigen::Quaterniond(m.R_ref_l[k]).normalized();
+  std::size_t seg = 0;
+  for (auto& pt : points) {
+    const double t = pt.time;
+    Eigen::Matrix3d R;
+    Eigen::Vector3d p;
+    if (n == 1 || t <= m.t_s.front()) {
+      R = m.R_ref_l.front();
+      p = m.p_ref_l.front();
+    } else if (t >= m.t_s.back()) {
+      R = m.R_ref_l.back();
+      p = m.p_ref_l.back();
+    } else {
+      if (!(m.t_s[seg] <= t && t < m.t_s[seg + 1]))
+        seg = static_cast<std::size_t>(std::upper_bound(m.t_s.begin(), m.t_s.end(), t) - m.t_s.begin()) - 1;
+      const double a = (t - m.t_s[seg]) / (m.t_s[seg + 1] - m.t_s[seg]);
+      R = q[seg].slerp(a, q[seg + 1]).toRotationMatrix();
+      p = (1 - a) * m.p_ref_l[seg] + a * m.p_ref_l[seg + 1];
+    }
+    const Eigen::Vector3d x = R * Eigen::Vector3d(pt.x, pt.y, pt.z) + p;
+    pt.x = static_cast<float>(x.x());
+    pt.y = static_cast<float>(x.y());
+    pt.z = static_cast<float>(x.z());
+  }
+}
+
+}  // namespace gilnav
