@@ -34,7 +34,9 @@ eval:
   skip_s: 0
   time_tolerance_s: 0.005
 extrinsics:
+  R_b_l_row_major: [1, 0, 0, 0, 1, 0, 0, 0, 1]
   p_b_antenna_m: [0, 0, 0]
+  p_b_l_m: [0, 0, 0]
 filter:
   align_window_s: 1
   max_ambiguities: 60
@@ -60,6 +62,7 @@ imu:
 input:
   clk: []
   code_biases: []
+  lidar_index: ""
   nav: []
   obs: ""
   position_fixes: ""
@@ -104,6 +107,39 @@ lc:
   sigma_scale: 1
   use_velocity: true
   velocity_sigma_scale: 1
+lidar:
+  features:
+    curvature_half_window: 5
+    edge_curvature_min: 0.1
+    max_edges: 400
+    max_edges_per_sector: 2
+    max_planes: 1200
+    max_planes_per_sector: 4
+    max_range_m: 100
+    min_range_m: 5
+    plane_curvature_max: 0.1
+    sectors_per_ring: 6
+  match:
+    line_min_eigen_ratio: 3
+    line_neighbours: 5
+    max_neighbour_distance_m: 1
+    plane_max_rms_m: 0.1
+    plane_neighbours: 5
+  min_features: 30
+  rings: 0
+  rotation_hz: 10
+  update:
+    correspondence_gate_probability: 0.99
+    degeneracy_length_m: 10
+    degeneracy_sigma_m: 0.5
+    enabled: true
+    frame_gate_probability: 0.999
+    min_correspondences: 20
+    sigma_line_m: 0.1
+    sigma_plane_m: 0.2
+    use_lines: true
+    use_planes: true
+    window_size: 4
 nhc:
   enabled: true
   interval_s: 0.1

@@ -240,7 +240,7 @@ void InsEstimator::feed(const ObsEpoch& ep) {
     try_align(ep.time, spp_sol_.p_ecef, std::sqrt(std::max(spp_sol_.cov_ecef.trace() / 3.0, 1.0)), v, v_sigma);
     return;
   }
-  if (opt_.mode == "ins_only") {
+  if (opt_.mode == "ins_only" && !heading_unknown_) {
     ++input_rejections_["GNSS after the alignment (ins_only)"];
     return;
   }
@@ -347,12 +347,13 @@ void InsEstimator::apply_gnss(const ObsEpoch& ep) {
   if (heading_unknown_ && spp) {
     const auto dv = solve_doppler_velocity(ep, *gnss_.broadcast, opt_.signals, spp->p_ecef, opt_.spp.systems, opt_.doppler);
     if (dv) heading_from_velocity(dv->v_ecef, std::sqrt(std::max(dv->cov_v_ecef.trace() / 3.0, 1e-6)), spp->p_ecef, spp->cov_ecef, true);
-    if (heading_unknown_ && !at_rest_)
+    if (heading_unknown_ && !at_rest_ && opt_.mode != "ins_only")
       publish_gnss_fix(spp->p_ecef, spp->cov_ecef, dv ? std::optional<Eigen::Vector3d>(dv->v_ecef) : std::nullopt, spp->num_used);
   }
   // The antenna point after a heading reset (which turns the attitude and moves the position).
   const Eigen::Vector3d l_e = nav_.R_e_b * opt_.p_b_antenna_m;
   const Eigen::Vector3d p_ant = nav_.p_ecef + l_e;
+  if (!ppp_) return;  // ins_only / lio: GNSS for the heading of the alignment only
   if (heading_unknown_ && !at_rest_) {
     record_skip("ppp", "heading not yet known (moving)");
     return;

@@ -2,6 +2,7 @@
 // clone window update (LidarUpdater).
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <utility>
 
 #include "gilnav/core/error.hpp"
@@ -120,7 +121,7 @@ void InsEstimator::apply_lidar(const LidarSweep& sweep) {
     work.points.swap(sweep_points_);
     return;
   }
-  deskew(work.points, motion_);
+  if (!std::getenv("GILNAV_NO_DESKEW")) deskew(work.points, motion_);
   extract_features(work.points, rings, opt_.features, &features_);
   work.points.swap(sweep_points_);
   if (static_cast<int>(features_.edges.size() + features_.planes.size()) < opt_.min_features) {

@@ -3,6 +3,8 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <utility>
 
 #include "gilnav/core/config.hpp"
@@ -258,6 +260,15 @@ LidarFrameResult LidarUpdater::process(EkfState& state, const GpsTime& t, const 
   }
   meas_.R().setIdentity();
   res.update = state.update(meas_, &gate_frame_, &res.nis);
+  if (std::getenv("GILNAV_LIDAR_DEBUG")) {
+    const StateBlock* b = state.block({kBlockIns, 0});
+    const Eigen::Vector3d up = newest.pose.p.normalized();
+    const Clone& prev = window_[window_.size() - 2];
+    std::fprintf(stderr, "lidar %.2f rows %d corr %d nis %.2f dz_prev %.4f dvup %.4f sig_vup %.4f dz_clone %.4f\n", std::fmod(t.tow(), 1000.0), res.rows,
+                 res.correspondences, res.nis, (newest.pose.p - prev.pose.p).dot(up), state.dx().segment<3>(b->start + 3).dot(up),
+                 std::sqrt(up.dot(state.P().block<3, 3>(b->start + 3, b->start + 3) * up)),
+                 state.dx().segment<3>(state.column({kBlockLidarClone, newest.id}) + 3).dot(up));
+  }
   res.outcome = res.update == UpdateOutcome::Applied ? LidarFrameResult::Outcome::Applied : LidarFrameResult::Outcome::Rejected;
   return res;
 }

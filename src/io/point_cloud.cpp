@@ -202,6 +202,8 @@ std::vector<PointXYZIRT> read_pcd(const std::string& path, bool* has_ring, bool*
     if (slot_of(fd.name) == 4 && has_ring) *has_ring = true;
     if (slot_of(fd.name) == 5 && has_time) *has_time = true;
   }
+  std::vector<int> slots;  // slot of each field, looked up once (not per point)
+  for (const auto& fd : fields) slots.push_back(slot_of(fd.name));
   if (data == "binary_compressed") {
     // uint32 compressed size, uint32 uncompressed size, LZF data; fields stored one after another
     // (all x, then all y, ...).
@@ -236,9 +238,9 @@ std::vector<PointXYZIRT> read_pcd(const std::string& path, bool* has_ring, bool*
       throw ParseError(path, 0, "PCD binary data truncated (" + std::to_string(f.gcount()) + " of " +
                                     std::to_string(buf.size()) + " bytes)");
     for (size_t k = 0; k < out.size(); ++k)
-      for (const auto& fd : fields) {
-        const int s = slot_of(fd.name);
-        if (s >= 0) assign(out[k], s, binary_value(&buf[k * record + fd.offset], fd));
+      for (size_t i = 0; i < fields.size(); ++i) {
+        const int s = slots[i];
+        if (s >= 0) assign(out[k], s, binary_value(&buf[k * record + fields[i].offset], fields[i]));
       }
   } else if (data == "ascii") {
     for (size_t k = 0; k < out.size(); ++k) {

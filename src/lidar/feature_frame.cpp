@@ -18,6 +18,8 @@ void MatchOptions::load(Config& cfg) {
   cfg.get_positive("lidar.match.max_neighbour_distance_m", max_neighbour_distance_m);
   cfg.get("lidar.match.line_min_eigen_ratio", line_min_eigen_ratio, 1.0);
   cfg.get_positive("lidar.match.plane_max_rms_m", plane_max_rms_m);
+  cfg.get("lidar.match.plane_min_spread_m", plane_min_spread_m, 0.0);
+  cfg.get("lidar.match.line_min_spread_m", line_min_spread_m, 0.0);
 }
 
 struct FeatureFrame::Impl {
@@ -81,7 +83,7 @@ bool FeatureFrame::match_line(const Eigen::Vector3d& q, const MatchOptions& opt,
   Eigen::Vector3d mean, eval;
   Eigen::Matrix3d evec;
   scatter(impl_->features.edges, idx, n, &mean, &eval, &evec);
-  if (!(eval(2) > 1e-12) || eval(2) < opt.line_min_eigen_ratio * eval(1)) return false;
+  if (!(eval(2) > 1e-12) || eval(2) < opt.line_min_eigen_ratio * eval(1) || std::sqrt(eval(2)) < opt.line_min_spread_m) return false;
   line->a = mean;
   line->u = evec.col(2).normalized();
   return true;
@@ -101,7 +103,9 @@ bool FeatureFrame::match_plane(const Eigen::Vector3d& q, const MatchOptions& opt
   Eigen::Matrix3d evec;
   scatter(impl_->features.planes, idx, n, &mean, &eval, &evec);
   const double rms = std::sqrt(std::max(0.0, eval(0)));
-  if (rms > opt.plane_max_rms_m || !(eval(1) > 3.0 * eval(0)) || !(eval(1) > 1e-12)) return false;
+  if (rms > opt.plane_max_rms_m || !(eval(1) > 3.0 * eval(0)) || !(eval(1) > 1e-12) ||
+      std::sqrt(eval(1)) < opt.plane_min_spread_m)
+    return false;
   plane->a = mean;
   plane->n = evec.col(0).normalized();
   return true;

@@ -18,10 +18,10 @@ struct FeatureOptions {
   double min_range_m = 5.0, max_range_m = 100.0;
   int curvature_half_window = 5;      // neighbours each side along the ring
   int sectors_per_ring = 6;
-  int max_edges_per_sector = 2, max_planes_per_sector = 4;
+  int max_edges_per_sector = 5, max_planes_per_sector = 20;
   double edge_curvature_min = 0.1;    // LOAM's c of the sharpest points
   double plane_curvature_max = 0.1;
-  int max_edges = 400, max_planes = 1200;  // per sweep
+  int max_edges = 2000, max_planes = 4000;  // per sweep
   // Keys lidar.features.* (config/default.yaml).
   void load(Config& cfg);
 };

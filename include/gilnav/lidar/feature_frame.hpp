@@ -14,10 +14,16 @@ namespace gilnav {
 
 struct MatchOptions {
   int line_neighbours = 5;                 // nearest edge points for a line
-  int plane_neighbours = 5;                // nearest plane points for a plane
-  double max_neighbour_distance_m = 1.0;   // the farthest of them
+  int plane_neighbours = 8;                // nearest plane points for a plane
+  double max_neighbour_distance_m = 1.5;   // the farthest of them
   double line_min_eigen_ratio = 3.0;       // largest / middle eigenvalue of the edge points' scatter
-  double plane_max_rms_m = 0.1;            // RMS distance of the plane points from their plane
+  // Extent of the edge points along their line (sqrt of the largest eigenvalue): the sharp points of one
+  // ring on a pole or corner lie within a few centimetres and give a line of any direction.
+  double line_min_spread_m = 0.2;
+  double plane_max_rms_m = 0.03;           // RMS distance of the plane points from their plane
+  // Spread of the plane points along their second axis (sqrt of the middle eigenvalue of the scatter):
+  // points along one ring (a line) give a plane of any tilt about it; below this they are no plane.
+  double plane_min_spread_m = 0.3;
   // Keys lidar.match.* (config/default.yaml).
   void load(Config& cfg);
 };
