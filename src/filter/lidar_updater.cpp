@@ -25,6 +25,7 @@ void LidarUpdateOptions::load(Config& cfg) {
   cfg.get("lidar.update.min_correspondences", min_correspondences, 1);
   cfg.get_positive("lidar.update.degeneracy_length_m", degeneracy_length_m);
   cfg.get_positive("lidar.update.degeneracy_sigma_m", degeneracy_sigma_m);
+  cfg.get("lidar.update.degeneracy_ratio", degeneracy_ratio, 0.0, 1.0);
   match.load(cfg);
 }
 
@@ -160,8 +161,13 @@ int LidarUpdater::append_pair_rows(const Clone& ci, const Clone& cj, LidarFrameR
   const Eigen::Matrix<double, 6, 6> As = s.asDiagonal() * A_ * s.asDiagonal();
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(As);
   if (es.info() != Eigen::Success) return 0;
-  const double lambda_min = 1.0 / (opt_.degeneracy_sigma_m * opt_.degeneracy_sigma_m);
+  const double lambda_min = std::max(1.0 / (opt_.degeneracy_sigma_m * opt_.degeneracy_sigma_m),
+                                     opt_.degeneracy_ratio * es.eigenvalues().maxCoeff());
   int added = 0, dropped = 0;
+  if (std::getenv("GILNAV_LIDAR_DEBUG")) {
+    const Eigen::VectorXd ev = es.eigenvalues() / es.eigenvalues().maxCoeff();
+    std::fprintf(stderr, "eig ratios %.2e %.2e %.2e %.2e %.2e %.2e\n", ev(0), ev(1), ev(2), ev(3), ev(4), ev(5));
+  }
   const int pair = static_cast<int>(std::find_if(window_.begin(), window_.end(), [&](const Clone& c) { return c.id == ci.id; }) -
                                     window_.begin());
   for (int k = 0; k < 6; ++k) {

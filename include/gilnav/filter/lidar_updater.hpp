@@ -17,8 +17,8 @@
 // 3. compression: the rows of a pair depend on the relative pose only (H_i = -H_j M exactly), so the
 //    whitened rows are replaced without loss by at most 6 rows along the eigenvectors of H_j' H_j
 //    (attitude columns scaled by lidar.update.degeneracy_length_m to make the directions comparable);
-// 4. degeneracy: a direction whose information gives a sigma above degeneracy_sigma_m (a corridor
-//    along its axis, a featureless open field) is dropped: only the constrained directions are
+// 4. degeneracy: a direction whose information gives a sigma above degeneracy_sigma_m, or less than
+//    degeneracy_ratio of the best direction's (a corridor along its axis, an open field) is dropped: only the constrained directions are
 //    updated, and the frame is reported as degenerate with the count of dropped directions;
 // 5. the compressed rows of all pairs stacked over the clone blocks, one joint chi-square gate on the
 //    frame, one Joseph-form update.
@@ -52,6 +52,10 @@ struct LidarUpdateOptions {
   int min_correspondences = 20;    // lidar.update.min_correspondences: per pair
   double degeneracy_length_m = 10.0;  // lidar.update.degeneracy_length_m: attitude-to-metres scale
   double degeneracy_sigma_m = 0.5;    // lidar.update.degeneracy_sigma_m
+  // lidar.update.degeneracy_ratio: a direction with less than this share of the best direction's
+  // information is degenerate too (the noise of fitted normals lends every direction a little
+  // information: open ground "constrains" x and y to centimetres through normals tilted by the noise).
+  double degeneracy_ratio = 0.001;
   MatchOptions match;              // lidar.match.*
   void load(Config& cfg);
 };
