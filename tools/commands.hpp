@@ -14,5 +14,6 @@ Action add_config_command(CLI::App& app);
 Action add_replay_command(CLI::App& app);
 Action add_sim_command(CLI::App& app);
 Action add_obsstats_command(CLI::App& app);
+Action add_register_command(CLI::App& app);
 
 }  // namespace gilnav::cli
