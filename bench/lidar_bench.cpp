@@ -12,6 +12,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <pcl/filters/voxel_grid.h>
 #include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_cloud.h>
@@ -158,6 +159,7 @@ BENCHMARK(BM_PclGicpVoxel05SmallGicpPair)->Unit(benchmark::kMillisecond);
 struct SimSweeps {
   std::vector<PointXYZIRT> a, b;
   int rings = 0;
+  Eigen::Matrix4d T_a_b = Eigen::Matrix4d::Identity();  // LiDAR at b's reference time in a's
 };
 
 const SimSweeps& sim_sweeps(bool hdl32) {
@@ -194,6 +196,9 @@ const SimSweeps& sim_sweeps(bool hdl32) {
   };
   s.a = to_sweep(k0);
   s.b = to_sweep(k0 + 1);
+  const SensorPose pa = sim.pose((k0 + 1) * 0.1), pb = sim.pose((k0 + 2) * 0.1);
+  s.T_a_b.topLeftCorner<3, 3>() = pa.R_enu0_l.transpose() * pb.R_enu0_l;
+  s.T_a_b.topRightCorner<3, 1>() = pa.R_enu0_l.transpose() * (pb.p_enu0_l - pa.p_enu0_l);
   return cache.emplace(hdl32, std::move(s)).first->second;
 }
 
@@ -207,16 +212,20 @@ void bench_extract(const std::vector<PointXYZIRT>& pts, int rings, benchmark::St
   state.counters["points"] = static_cast<double>(pts.size());
   state.counters["edges"] = static_cast<double>(fc.edges.size());
   state.counters["planes"] = static_cast<double>(fc.planes.size());
+  state.counters["edges_dense"] = static_cast<double>(fc.edges_dense.size());
+  state.counters["planes_dense"] = static_cast<double>(fc.planes_dense.size());
 }
 
-// FeatureFrame::build of sweep a, then every feature of sweep b matched in it (no motion between the
-// frames applied: b's features at b's own coordinates, as the EKF would carry them with its prediction).
+// FeatureFrame::build of sweep a, then every feature of sweep b, carried into a with the true relative
+// pose T_a_b (as the EKF carries them with its prediction), matched in it.
 void bench_build_match(const std::vector<PointXYZIRT>& a, const std::vector<PointXYZIRT>& b, int rings,
-                       benchmark::State& state) {
+                       const Eigen::Matrix4d& T_a_b, benchmark::State& state) {
   FeatureCloud fa, fb;
   const FeatureOptions fo;
   extract_features(a, rings, fo, &fa);
   extract_features(b, rings, fo, &fb);
+  for (auto& x : fb.edges) x = T_a_b.topLeftCorner<3, 3>() * x + T_a_b.topRightCorner<3, 1>();
+  for (auto& x : fb.planes) x = T_a_b.topLeftCorner<3, 3>() * x + T_a_b.topRightCorner<3, 1>();
   FeatureFrame frame;
   const MatchOptions mo;
   int lines = 0, planes = 0;
@@ -229,10 +238,21 @@ void bench_build_match(const std::vector<PointXYZIRT>& a, const std::vector<Poin
     for (const auto& x : fb.planes) planes += frame.match_plane(x, mo, &p);
     benchmark::DoNotOptimize(lines + planes);
   }
+  state.counters["edges"] = static_cast<double>(fb.edges.size());
   state.counters["features"] = static_cast<double>(fb.edges.size() + fb.planes.size());
   state.counters["lines"] = lines;
   state.counters["planes"] = planes;
 }
+
+void BM_FeatureFrameBuildVlp16(benchmark::State& state) {
+  const auto& s = sim_sweeps(false);
+  FeatureCloud fa;
+  extract_features(s.a, s.rings, FeatureOptions(), &fa);
+  FeatureFrame frame;
+  for (auto _ : state) frame.build(fa);
+  state.counters["tree_points"] = static_cast<double>(fa.edges_dense.size() + fa.planes_dense.size());
+}
+BENCHMARK(BM_FeatureFrameBuildVlp16)->Unit(benchmark::kMillisecond);
 
 void BM_ExtractFeaturesVlp16(benchmark::State& state) {
   const auto& s = sim_sweeps(false);
@@ -244,11 +264,11 @@ void BM_ExtractFeaturesHdl32e(benchmark::State& state) {
 }
 void BM_FeatureFrameBuildMatchVlp16(benchmark::State& state) {
   const auto& s = sim_sweeps(false);
-  bench_build_match(s.a, s.b, s.rings, state);
+  bench_build_match(s.a, s.b, s.rings, s.T_a_b, state);
 }
 void BM_FeatureFrameBuildMatchHdl32e(benchmark::State& state) {
   const auto& s = sim_sweeps(true);
-  bench_build_match(s.a, s.b, s.rings, state);
+  bench_build_match(s.a, s.b, s.rings, s.T_a_b, state);
 }
 BENCHMARK(BM_ExtractFeaturesVlp16)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ExtractFeaturesHdl32e)->Unit(benchmark::kMillisecond);
@@ -279,7 +299,7 @@ void BM_ExtractFeaturesKittiHdl64(benchmark::State& state) {
 }
 void BM_FeatureFrameBuildMatchKittiHdl64(benchmark::State& state) {
   if (!kitti().ok) return state.SkipWithError("shared data absent");
-  bench_build_match(kitti_rings().a, kitti_rings().b, kitti_rings().rings, state);
+  bench_build_match(kitti_rings().a, kitti_rings().b, kitti_rings().rings, kitti().T_ref, state);
 }
 BENCHMARK(BM_ExtractFeaturesKittiHdl64)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FeatureFrameBuildMatchKittiHdl64)->Unit(benchmark::kMillisecond);

@@ -29,11 +29,15 @@ void FeatureOptions::load(Config& cfg) {
   cfg.get("lidar.features.plane_curvature_max", plane_curvature_max, 0.0);
   cfg.get("lidar.features.max_edges", max_edges, 0);
   cfg.get("lidar.features.max_planes", max_planes, 0);
+  cfg.get("lidar.features.dense_edges_per_sector", dense_edges_per_sector, 0, 10000);
+  cfg.get("lidar.features.dense_voxel_m", dense_voxel_m, 0.0);
 }
 
 void FeatureCloud::clear() {
   edges.clear();
   planes.clear();
+  edges_dense.clear();
+  planes_dense.clear();
   candidates = rejected_occluded = rejected_parallel = 0;
 }
 
@@ -58,7 +62,33 @@ struct Scratch {
   std::vector<Eigen::Vector3f> xyz;
   std::vector<unsigned char> flag;  // bit 0 occluded/gap, 1 parallel, 2 edge-suppressed, 3 plane-suppressed
   std::vector<int> sorted;
+  // Open-addressing set of voxel keys (linear probing; cleared per sweep).
+  struct VoxelSet {
+    std::vector<std::uint64_t> slot;
+    std::size_t mask = 0;
+    void reset(std::size_t expected) {
+      std::size_t cap = 1024;
+      while (cap < 2 * expected) cap <<= 1;
+      slot.assign(cap, kEmpty);
+      mask = cap - 1;
+    }
+    bool insert(std::uint64_t key) {  // true when new
+      std::size_t h = static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> 20) & mask;
+      while (slot[h] != kEmpty) {
+        if (slot[h] == key) return false;
+        h = (h + 1) & mask;
+      }
+      slot[h] = key;
+      return true;
+    }
+    static constexpr std::uint64_t kEmpty = ~0ull;
+  } voxels;
 };
+
+std::uint64_t voxel_key(const Eigen::Vector3f& p, float inv) {
+  const auto c = [&](float v) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v * inv)) + (1 << 20)) & 0x1fffff; };
+  return (c(p.x()) << 42) | (c(p.y()) << 21) | c(p.z());
+}
 
 }  // namespace
 
@@ -68,6 +98,8 @@ void extract_features(const std::vector<PointXYZIRT>& points, int rings, const F
   if (rings <= 0)
     for (const auto& p : points) rings = std::max(rings, p.ring + 1);
   thread_local Scratch s;
+  const bool dense_planes = opt.dense_voxel_m > 0;
+  const float inv_voxel = dense_planes ? static_cast<float>(1.0 / opt.dense_voxel_m) : 0.0f;
   const int w = std::max(1, opt.curvature_half_window);
   const double rmin2 = opt.min_range_m * opt.min_range_m, rmax2 = opt.max_range_m * opt.max_range_m;
   // Bucket the in-window points by ring (counting sort keeps the input order inside a ring).
@@ -82,6 +114,7 @@ void extract_features(const std::vector<PointXYZIRT>& points, int rings, const F
     s.order[kept++] = static_cast<int>(i);
   }
   out->candidates = kept;
+  s.voxels.reset(static_cast<std::size_t>(kept));
   s.start.assign(s.count.begin(), s.count.end());
   for (int r = 0; r < rings; ++r) s.start[r + 1] += s.start[r];
   s.sorted.resize(static_cast<std::size_t>(kept));
@@ -141,27 +174,36 @@ void extract_features(const std::vector<PointXYZIRT>& points, int rings, const F
     for (int sec = 0; sec < sectors; ++sec) {
       const int sb = w + span * sec / sectors, se = w + span * (sec + 1) / sectors;
       if (se <= sb) continue;
+      // Edges: the sharpest candidates above the threshold, suppressing the window around each.
       cand.clear();
       for (int i = sb; i < se; ++i)
-        if (!(s.flag[i] & 3)) cand.push_back(i);
+        if (!(s.flag[i] & 3) && s.curv[i] > opt.edge_curvature_min) cand.push_back(i);
       std::sort(cand.begin(), cand.end(), [&](int a, int c) { return s.curv[a] > s.curv[c] || (s.curv[a] == s.curv[c] && a < c); });
+      const int n_dense = std::min<int>(static_cast<int>(cand.size()), opt.dense_edges_per_sector);
+      for (int k = 0; k < n_dense; ++k) out->edges_dense.push_back(s.xyz[cand[k]].cast<double>());
       int taken = 0;
       for (int i : cand) {
-        if (taken >= opt.max_edges_per_sector || !(s.curv[i] > opt.edge_curvature_min)) break;
+        if (taken >= opt.max_edges_per_sector) break;
         if (s.flag[i] & 4) continue;
         out->edges.push_back(s.xyz[i].cast<double>());
         ++taken;
         for (int j = std::max(0, i - w); j <= std::min(n - 1, i + w); ++j) s.flag[j] |= 4;
       }
-      taken = 0;
-      for (auto it = cand.rbegin(); it != cand.rend(); ++it) {
-        const int i = *it;
-        if (taken >= opt.max_planes_per_sector || !(s.curv[i] < opt.plane_curvature_max)) break;
-        if (s.flag[i] & (8 | 4)) continue;
-        out->planes.push_back(s.xyz[i].cast<double>());
-        ++taken;
-        for (int j = std::max(0, i - w); j <= std::min(n - 1, i + w); ++j) s.flag[j] |= 8;
+      // Planes: the flattest candidate of each of max_planes_per_sector equal parts of the sector (spread
+      // along it without a sort; the edges' windows excluded); the dense set every flat candidate, one
+      // per voxel.
+      const int parts = std::max(0, opt.max_planes_per_sector);
+      for (int part = 0; part < parts; ++part) {
+        const int pb = sb + (se - sb) * part / parts, pe = sb + (se - sb) * (part + 1) / parts;
+        int best = -1;
+        for (int i = pb; i < pe; ++i)
+          if (!(s.flag[i] & 7) && s.curv[i] < opt.plane_curvature_max && (best < 0 || s.curv[i] < s.curv[best])) best = i;
+        if (best >= 0) out->planes.push_back(s.xyz[best].cast<double>());
       }
+      if (dense_planes)
+        for (int i = sb; i < se; ++i)
+          if (!(s.flag[i] & 3) && s.curv[i] < opt.plane_curvature_max && s.voxels.insert(voxel_key(s.xyz[i], inv_voxel)))
+            out->planes_dense.push_back(s.xyz[i].cast<double>());
     }
   }
   thin(out->edges, opt.max_edges);

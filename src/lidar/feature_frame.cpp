@@ -23,22 +23,29 @@ void MatchOptions::load(Config& cfg) {
 struct FeatureFrame::Impl {
   FeatureCloud features;
   KdTree3 edges, planes;
+  const std::vector<Eigen::Vector3d>* edge_pts = &features.edges;  // what the trees hold
+  const std::vector<Eigen::Vector3d>* plane_pts = &features.planes;
 };
 
 FeatureFrame::FeatureFrame() : impl_(std::make_unique<Impl>()) {}
 FeatureFrame::~FeatureFrame() = default;
-FeatureFrame::FeatureFrame(FeatureFrame&&) noexcept = default;
+FeatureFrame::FeatureFrame(FeatureFrame&&) noexcept = default;  // Impl lives on the heap: its pointers stay valid
 FeatureFrame& FeatureFrame::operator=(FeatureFrame&&) noexcept = default;
 
 void FeatureFrame::build(const FeatureCloud& features) {
   if (!impl_) impl_ = std::make_unique<Impl>();
   impl_->features.edges.assign(features.edges.begin(), features.edges.end());
   impl_->features.planes.assign(features.planes.begin(), features.planes.end());
+  impl_->features.edges_dense.assign(features.edges_dense.begin(), features.edges_dense.end());
+  impl_->features.planes_dense.assign(features.planes_dense.begin(), features.planes_dense.end());
   impl_->features.candidates = features.candidates;
   impl_->features.rejected_occluded = features.rejected_occluded;
   impl_->features.rejected_parallel = features.rejected_parallel;
-  impl_->edges.build(impl_->features.edges);
-  impl_->planes.build(impl_->features.planes);
+  const auto& fc = impl_->features;
+  impl_->edge_pts = fc.edges_dense.empty() ? &fc.edges : &fc.edges_dense;
+  impl_->plane_pts = fc.planes_dense.empty() ? &fc.planes : &fc.planes_dense;
+  impl_->edges.build(*impl_->edge_pts);
+  impl_->planes.build(*impl_->plane_pts);
 }
 
 const FeatureCloud& FeatureFrame::features() const {
@@ -72,6 +79,7 @@ void scatter(const std::vector<Eigen::Vector3d>& pts, const int* idx, int n, Eig
 // The k nearest edges, all within the distance; accepted when the largest eigenvalue of their scatter is
 // at least line_min_eigen_ratio times the middle one.
 bool FeatureFrame::match_line(const Eigen::Vector3d& q, const MatchOptions& opt, LineFeature* line) const {
+  if (!impl_) return false;
   const int k = std::clamp(opt.line_neighbours, 2, 64);
   int idx[64];
   float d2[64];
@@ -80,7 +88,7 @@ bool FeatureFrame::match_line(const Eigen::Vector3d& q, const MatchOptions& opt,
   if (n < k) return false;
   Eigen::Vector3d mean, eval;
   Eigen::Matrix3d evec;
-  scatter(impl_->features.edges, idx, n, &mean, &eval, &evec);
+  scatter(*impl_->edge_pts, idx, n, &mean, &eval, &evec);
   if (!(eval(2) > 1e-12) || eval(2) < opt.line_min_eigen_ratio * eval(1)) return false;
   line->a = mean;
   line->u = evec.col(2).normalized();
@@ -91,6 +99,7 @@ bool FeatureFrame::match_line(const Eigen::Vector3d& q, const MatchOptions& opt,
 // (sqrt of the smallest eigenvalue) is at most plane_max_rms_m and they are not (nearly) on one line
 // (middle eigenvalue at least 3 times the smallest).
 bool FeatureFrame::match_plane(const Eigen::Vector3d& q, const MatchOptions& opt, PlaneFeature* plane) const {
+  if (!impl_) return false;
   const int k = std::clamp(opt.plane_neighbours, 3, 64);
   int idx[64];
   float d2[64];
@@ -99,7 +108,7 @@ bool FeatureFrame::match_plane(const Eigen::Vector3d& q, const MatchOptions& opt
   if (n < k) return false;
   Eigen::Vector3d mean, eval;
   Eigen::Matrix3d evec;
-  scatter(impl_->features.planes, idx, n, &mean, &eval, &evec);
+  scatter(*impl_->plane_pts, idx, n, &mean, &eval, &evec);
   const double rms = std::sqrt(std::max(0.0, eval(0)));
   if (rms > opt.plane_max_rms_m || !(eval(1) > 3.0 * eval(0)) || !(eval(1) > 1e-12)) return false;
   plane->a = mean;

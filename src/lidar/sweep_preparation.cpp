@@ -70,6 +70,46 @@ int rings_from_histogram(std::vector<PointXYZIRT>& pts) {
   return runs;
 }
 
+// Rings from the file order, when the points come one laser after the other (KITTI .bin): a new scan
+// line starts where the azimuth wraps around (a jump of more than pi against the turning direction after
+// more than pi swept since the line began). Lines are ranked by mean elevation (0 = lowest). Returns 0
+// when the order does not look like scan lines (fewer than 4 or more than 512 lines, or fewer than 50
+// points a line on average).
+int rings_from_scan_lines(std::vector<PointXYZIRT>& pts) {
+  const std::size_t n = pts.size();
+  if (n < 200) return 0;
+  std::vector<double> az(n);
+  for (std::size_t i = 0; i < n; ++i) az[i] = std::atan2(double(pts[i].y), double(pts[i].x));
+  double net = 0.0;
+  for (std::size_t i = 1; i < n; ++i) net += std::remainder(az[i] - az[i - 1], 2 * kPi);
+  const double dir = net >= 0 ? 1.0 : -1.0;
+  std::vector<std::size_t> starts{0};
+  double swept = 0.0;
+  for (std::size_t i = 1; i < n; ++i) {
+    const double raw = dir * (az[i] - az[i - 1]);
+    swept += dir * std::remainder(az[i] - az[i - 1], 2 * kPi);
+    if (raw < -kPi && swept > kPi) {
+      starts.push_back(i);
+      swept = 0.0;
+    }
+  }
+  const std::size_t lines = starts.size();
+  if (lines < 4 || lines > 512 || n / lines < 50) return 0;
+  starts.push_back(n);
+  std::vector<std::pair<double, std::size_t>> mean_el(lines);
+  for (std::size_t l = 0; l < lines; ++l) {
+    double sum = 0.0;
+    for (std::size_t i = starts[l]; i < starts[l + 1]; ++i) sum += elevation(pts[i]);
+    mean_el[l] = {sum / double(starts[l + 1] - starts[l]), l};
+  }
+  std::sort(mean_el.begin(), mean_el.end());
+  std::vector<std::uint16_t> rank(lines);
+  for (std::size_t r = 0; r < lines; ++r) rank[mean_el[r].second] = static_cast<std::uint16_t>(r);
+  for (std::size_t l = 0; l < lines; ++l)
+    for (std::size_t i = starts[l]; i < starts[l + 1]; ++i) pts[i].ring = rank[l];
+  return static_cast<int>(lines);
+}
+
 }  // namespace
 
 int complete_ring_and_time(LidarSweep& sweep, const LidarGeometry& g) {
@@ -79,7 +119,8 @@ int complete_ring_and_time(LidarSweep& sweep, const LidarGeometry& g) {
   int rings = g.rings;
   if (!sweep.has_ring && !pts.empty()) {
     if (rings == 0) {
-      rings = rings_from_histogram(pts);
+      rings = rings_from_scan_lines(pts);
+      if (rings == 0) rings = rings_from_histogram(pts);
     } else {
       double lo = g.min_elevation_deg * kDeg, hi = g.max_elevation_deg * kDeg;
       if (!(hi > lo)) {  // not given: the data's extremes

@@ -18,16 +18,24 @@ struct FeatureOptions {
   double min_range_m = 5.0, max_range_m = 100.0;
   int curvature_half_window = 5;      // neighbours each side along the ring
   int sectors_per_ring = 6;
-  int max_edges_per_sector = 2, max_planes_per_sector = 4;
+  int max_edges_per_sector = 2, max_planes_per_sector = 10;
   double edge_curvature_min = 0.1;    // LOAM's c of the sharpest points
   double plane_curvature_max = 0.1;
   int max_edges = 400, max_planes = 1200;  // per sweep
+  // The frame's side of the matching (LOAM's "less sharp" / "less flat" points, FeatureCloud::*_dense):
+  // per sector up to dense_edges_per_sector points with c > edge_curvature_min, and every selectable
+  // point with c < plane_curvature_max thinned to one per dense_voxel_m voxel. 0 = none.
+  int dense_edges_per_sector = 10;
+  double dense_voxel_m = 0.3;
   // Keys lidar.features.* (config/default.yaml).
   void load(Config& cfg);
 };
 
 struct FeatureCloud {
   std::vector<Eigen::Vector3d> edges, planes;  // in the LiDAR frame (de-skewed)
+  // Denser sets for the frame the features of another frame are matched in (FeatureFrame::build
+  // searches these when not empty, else edges / planes).
+  std::vector<Eigen::Vector3d> edges_dense, planes_dense;
   int candidates = 0;          // points inside the range window
   int rejected_occluded = 0, rejected_parallel = 0;
   void clear();

@@ -1,8 +1,8 @@
 // One LiDAR frame's features with their search structures, built once per frame (GIL eq. 18: the
 // features of a newer frame are carried into this frame and matched here): the nearest edge points
 // give a line (principal direction of >= 2 points, with a linearity check), the nearest plane points
-// a plane (>= 3 points, with a flatness check). PCL's kd-tree is behind the interface (pimpl: no PCL
-// header here).
+// a plane (>= 3 points, with a flatness check). An own static kd-tree (lidar/kd_tree.hpp; 2.5-4x
+// faster than PCL's KdTreeFLANN in bench/lidar_bench.cpp) is behind the interface (pimpl).
 #pragma once
 
 #include <memory>
@@ -29,7 +29,8 @@ class FeatureFrame {
   FeatureFrame(FeatureFrame&&) noexcept;
   FeatureFrame& operator=(FeatureFrame&&) noexcept;
 
-  // Copies the features and builds the trees (reusing this object's memory where it can).
+  // Copies the features and builds the trees (reusing this object's memory where it can). The trees
+  // hold edges_dense / planes_dense where the cloud has them, else edges / planes.
   void build(const FeatureCloud& features);
   const FeatureCloud& features() const;
 

@@ -19,9 +19,12 @@ struct LidarGeometry {
   bool clockwise = true;         // Velodyne: the head turns clockwise seen from above
 };
 
-// Fills ring (elevation binned into `rings` lasers) when !has_ring and time (azimuth swept since the
-// first point, over 1 / rotation_hz) when !has_time; sets duration_s from the largest time. Returns the
-// ring count used (the estimate when geometry.rings == 0).
+// Fills ring when !has_ring: with geometry.rings > 0, elevation binned into that many lasers; with 0,
+// from the file order when the points come one scan line after the other (KITTI .bin: a line ends
+// where the azimuth wraps around; lines ranked by mean elevation), else from an elevation histogram
+// (0.05 deg bins, one laser a run of well-filled bins). Fills time when !has_time: the azimuth swept
+// since the first point (in the turning direction), over 1 / rotation_hz. Sets duration_s from the
+// largest time. Returns the ring count used (the estimate when geometry.rings == 0).
 int complete_ring_and_time(LidarSweep& sweep, const LidarGeometry& geometry);
 
 // The LiDAR's motion inside a sweep: poses T_ref_l(t) of the LiDAR at times t (seconds since t_start,
