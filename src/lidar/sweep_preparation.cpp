@@ -70,11 +70,11 @@ int rings_from_histogram(std::vector<PointXYZIRT>& pts) {
   return runs;
 }
 
-// Rings from the file order, when the points come one laser after the other (KITTI .bin): a new scan
-// line starts where the azimuth wraps around (a jump of more than pi against the turning direction after
-// more than pi swept since the line began). Lines are ranked by mean elevation (0 = lowest). Returns 0
-// when the order does not look like scan lines (fewer than 4 or more than 512 lines, or fewer than 50
-// points a line on average).
+// Rings from the file order, when the points come one laser after the other (KITTI .bin): following
+// the azimuth in the turning direction (the sign of the net azimuth change), a new scan line starts
+// where a full turn (less 1 mrad) has been swept since the line began, or where the azimuth jumps back by more
+// than 45 deg. Lines are ranked by mean elevation (0 = lowest). Returns 0 when the order does not look
+// like scan lines (fewer than 4 or more than 512 lines, or fewer than 50 points a line on average).
 int rings_from_scan_lines(std::vector<PointXYZIRT>& pts) {
   const std::size_t n = pts.size();
   if (n < 200) return 0;
@@ -86,9 +86,9 @@ int rings_from_scan_lines(std::vector<PointXYZIRT>& pts) {
   std::vector<std::size_t> starts{0};
   double swept = 0.0;
   for (std::size_t i = 1; i < n; ++i) {
-    const double raw = dir * (az[i] - az[i - 1]);
-    swept += dir * std::remainder(az[i] - az[i - 1], 2 * kPi);
-    if (raw < -kPi && swept > kPi) {
+    const double step = dir * std::remainder(az[i] - az[i - 1], 2 * kPi);
+    swept += step;
+    if (swept >= 2 * kPi - 1e-3 || step < -45.0 * kDeg) {
       starts.push_back(i);
       swept = 0.0;
     }

@@ -19,8 +19,11 @@ struct FeatureOptions {
   int curvature_half_window = 5;      // neighbours each side along the ring
   int sectors_per_ring = 6;
   int max_edges_per_sector = 2, max_planes_per_sector = 10;
-  double edge_curvature_min = 0.1;    // LOAM's c of the sharpest points
-  double plane_curvature_max = 0.1;
+  // c = (sum_{j=-w..w} r_{i+j} - (2w+1) r_i)^2 [m^2] (LIO-SAM's form of LOAM's curvature; r = range,
+  // w = curvature_half_window): a 90 deg corner facing the sensor at 10 m with 0.2 deg steps gives ~1.1,
+  // a flat surface with 1 cm range noise ~0.01.
+  double edge_curvature_min = 1.0;    // [m^2]
+  double plane_curvature_max = 0.1;   // [m^2]
   int max_edges = 400, max_planes = 1200;  // per sweep
   // The frame's side of the matching (LOAM's "less sharp" / "less flat" points, FeatureCloud::*_dense):
   // per sector up to dense_edges_per_sector points with c > edge_curvature_min, and every selectable

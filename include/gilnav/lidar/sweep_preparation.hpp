@@ -21,7 +21,8 @@ struct LidarGeometry {
 
 // Fills ring when !has_ring: with geometry.rings > 0, elevation binned into that many lasers; with 0,
 // from the file order when the points come one scan line after the other (KITTI .bin: a line ends
-// where the azimuth wraps around; lines ranked by mean elevation), else from an elevation histogram
+// after a full turn of azimuth or a jump back; lines ranked by mean elevation; a laser with returns at
+// a few azimuths only can merge with the next), else from an elevation histogram
 // (0.05 deg bins, one laser a run of well-filled bins). Fills time when !has_time: the azimuth swept
 // since the first point (in the turning direction), over 1 / rotation_hz. Sets duration_s from the
 // largest time. Returns the ring count used (the estimate when geometry.rings == 0).
