@@ -104,6 +104,26 @@ lc:
   sigma_scale: 1
   use_velocity: true
   velocity_sigma_scale: 1
+lidar:
+  features:
+    curvature_half_window: 5
+    dense_edges_per_sector: 10
+    dense_voxel_m: 0.3
+    edge_curvature_min_m2: 1
+    max_edges: 400
+    max_edges_per_sector: 2
+    max_planes: 1200
+    max_planes_per_sector: 10
+    max_range_m: 100
+    min_range_m: 5
+    plane_curvature_max_m2: 0.1
+    sectors_per_ring: 6
+  match:
+    line_min_eigen_ratio: 3
+    line_neighbours: 5
+    max_neighbour_distance_m: 1
+    plane_max_rms_m: 0.1
+    plane_neighbours: 5
 nhc:
   enabled: true
   interval_s: 0.1

@@ -25,8 +25,8 @@ void FeatureOptions::load(Config& cfg) {
   cfg.get("lidar.features.sectors_per_ring", sectors_per_ring, 1, 360);
   cfg.get("lidar.features.max_edges_per_sector", max_edges_per_sector, 0, 1000);
   cfg.get("lidar.features.max_planes_per_sector", max_planes_per_sector, 0, 1000);
-  cfg.get("lidar.features.edge_curvature_min", edge_curvature_min, 0.0);
-  cfg.get("lidar.features.plane_curvature_max", plane_curvature_max, 0.0);
+  cfg.get("lidar.features.edge_curvature_min_m2", edge_curvature_min, 0.0);
+  cfg.get("lidar.features.plane_curvature_max_m2", plane_curvature_max, 0.0);
   cfg.get("lidar.features.max_edges", max_edges, 0);
   cfg.get("lidar.features.max_planes", max_planes, 0);
   cfg.get("lidar.features.dense_edges_per_sector", dense_edges_per_sector, 0, 10000);

@@ -78,6 +78,8 @@ RunConfig RunConfig::load(Config& cfg) {
   rc.lc.load(cfg);
   rc.vehicle.load(cfg);
   rc.imu.load(cfg);
+  rc.lidar_features.load(cfg);
+  rc.lidar_match.load(cfg);
   cfg.get_positive("doppler.velocity_sigma_m_s", rc.doppler.doppler_sigma_m_s);
   cfg.get_positive("doppler.outlier_sigma_factor", rc.doppler.outlier_sigma_factor);
   rc.doppler.elevation_mask_deg = rc.spp.elevation_mask_deg;

@@ -30,7 +30,8 @@ struct FeatureOptions {
   // point with c < plane_curvature_max thinned to one per dense_voxel_m voxel. 0 = none.
   int dense_edges_per_sector = 10;
   double dense_voxel_m = 0.3;
-  // Keys lidar.features.* (config/default.yaml).
+  // Keys lidar.features.<field> (config/default.yaml); the curvature thresholds as
+  // lidar.features.edge_curvature_min_m2 / plane_curvature_max_m2.
   void load(Config& cfg);
 };
 

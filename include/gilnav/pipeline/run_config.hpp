@@ -19,6 +19,7 @@
 #include "gilnav/gnss/signal_selection.hpp"
 #include "gilnav/ins/ins_options.hpp"
 #include "gilnav/io/imu_reader.hpp"
+#include "gilnav/lidar/feature_frame.hpp"
 
 namespace gilnav {
 
@@ -87,6 +88,8 @@ struct RunConfig {
   DopplerVelocityOptions doppler;
   DopplerUpdateOptions doppler_update;
   ImuInputOptions imu;
+  FeatureOptions lidar_features;  // lidar.features.*
+  MatchOptions lidar_match;       // lidar.match.*
 
   // Reads every module's section and rejects unknown keys. Throws ConfigError naming key and file:line.
   static RunConfig load(Config& cfg);
