@@ -13,8 +13,10 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 
+// Non-finite points (not from the readers, which drop them) count as elevation 0.
 double elevation(const PointXYZIRT& p) {
-  return std::atan2(double(p.z), std::hypot(double(p.x), double(p.y)));
+  const double e = std::atan2(double(p.z), std::hypot(double(p.x), double(p.y)));
+  return std::isfinite(e) ? e : 0.0;
 }
 
 // Rings from an elevation histogram: 0.05 deg bins, a laser is a run of bins holding at least
@@ -28,9 +30,9 @@ int rings_from_histogram(std::vector<PointXYZIRT>& pts) {
     lo = std::min(lo, e);
     hi = std::max(hi, e);
   }
-  const int nb = static_cast<int>((hi - lo) / bin) + 1;
+  const int nb = std::min(static_cast<int>((hi - lo) / bin) + 1, 1 << 16);
   std::vector<int> hist(static_cast<std::size_t>(nb), 0);
-  for (const auto& p : pts) ++hist[std::min(nb - 1, static_cast<int>((elevation(p) - lo) / bin))];
+  for (const auto& p : pts) ++hist[std::clamp(static_cast<int>((elevation(p) - lo) / bin), 0, nb - 1)];
   long long occupied = 0, total = 0;
   for (int h : hist)
     if (h > 0) {
@@ -66,7 +68,7 @@ int rings_from_histogram(std::vector<PointXYZIRT>& pts) {
     if (pb < 0 || (next >= 0 && next - b < b - pb)) choose = next;
     nearest[b] = run_of[choose];
   }
-  for (auto& p : pts) p.ring = static_cast<std::uint16_t>(nearest[std::min(nb - 1, static_cast<int>((elevation(p) - lo) / bin))]);
+  for (auto& p : pts) p.ring = static_cast<std::uint16_t>(nearest[std::clamp(static_cast<int>((elevation(p) - lo) / bin), 0, nb - 1)]);
   return runs;
 }
 
@@ -146,6 +148,10 @@ int complete_ring_and_time(LidarSweep& sweep, const LidarGeometry& g) {
     const double az0 = std::atan2(double(pts[0].y), double(pts[0].x));
     for (auto& p : pts) {
       const double az = std::atan2(double(p.y), double(p.x));
+      if (!std::isfinite(az)) {
+        p.time = 0.0f;
+        continue;
+      }
       double swept = g.clockwise ? az0 - az : az - az0;
       swept = std::fmod(swept, 2 * kPi);
       if (swept < 0) swept += 2 * kPi;
@@ -171,7 +177,7 @@ void deskew(std::vector<PointXYZIRT>& points, const SweepMotion& m) {
   for (std::size_t k = 0; k < n; ++k) q[k] = Eigen::Quaterniond(m.R_ref_l[k]).normalized();
   std::size_t seg = 0;
   for (auto& pt : points) {
-    const double t = pt.time;
+    const double t = std::isfinite(pt.time) ? double(pt.time) : m.t_s.front();
     Eigen::Matrix3d R;
     Eigen::Vector3d p;
     if (n == 1 || t <= m.t_s.front()) {

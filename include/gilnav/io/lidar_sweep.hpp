@@ -1,5 +1,5 @@
 // One LiDAR sweep as the readers deliver it (the LiDAR measurement struct of the pipeline), and the
-// point-cloud file readers: PCD (PCL), KITTI .bin, PLY.
+// point-cloud file readers (own code): PCD, KITTI .bin, PLY.
 //
 // Points are raw: each in the LiDAR frame at its own firing time, `time` seconds since t_start, `ring` the
 // laser index (0 = lowest elevation). Files without per-point time or ring get them estimated by
