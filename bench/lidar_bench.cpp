@@ -2,7 +2,7 @@
 // - scan-to-scan registration (`gilnav register`, lidar/scan_registration.hpp) against PCL's
 //   GeneralizedIterativeClosestPoint with a 0.5 m VoxelGrid on both clouds (the baseline, PCL only in
 //   this file), on the KITTI 00 pair 94/95 and the small_gicp pair; each reports its error against the
-//   reference as counters (err_m, err_deg). Timed: downsampling + search structures + alignment (files
+//   reference as counters (err_m, err_deg), GICP also its difference from gilnav's answer (vs_gilnav_*). Timed: downsampling + search structures + alignment (files
 //   read once outside the loop).
 // - per-frame cost for the EKF: extract_features, FeatureFrame::build and matching every feature of the
 //   next sweep (line and plane) on simulated VLP-16 and HDL-32E sweeps, and on KITTI 94/95 (HDL-64E).
@@ -144,6 +144,11 @@ void run_pcl_gicp(const Pair& p, benchmark::State& state) {
     benchmark::DoNotOptimize(T.data());
   }
   errors(T.cast<double>(), p.T_ref, state);
+  // Against gilnav's own answer (is the reference or one of the two methods off?).
+  const Eigen::Matrix4d ours = register_scans(p.source.points, p.target.points, Eigen::Matrix4d::Identity()).T_target_source;
+  const Eigen::Matrix4d D = ours.inverse() * T.cast<double>();
+  state.counters["vs_gilnav_m"] = D.topRightCorner<3, 1>().norm();
+  state.counters["vs_gilnav_deg"] = Eigen::AngleAxisd(Eigen::Matrix3d(D.topLeftCorner<3, 3>())).angle() * 180.0 / M_PI;
 }
 
 void BM_RegisterKitti94_95(benchmark::State& state) { run_gilnav(kitti(), state); }
