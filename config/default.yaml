@@ -110,27 +110,32 @@ lc:
 lidar:
   features:
     curvature_half_window: 5
-    edge_curvature_min: 0.1
+    dense_edges_per_sector: 10
+    dense_voxel_m: 0.3
+    edge_curvature_min_m2: 1
     max_edges: 400
     max_edges_per_sector: 2
     max_planes: 1200
-    max_planes_per_sector: 4
+    max_planes_per_sector: 10
     max_range_m: 100
     min_range_m: 5
-    plane_curvature_max: 0.1
+    plane_curvature_max_m2: 0.1
     sectors_per_ring: 6
   match:
     line_min_eigen_ratio: 3
+    line_min_spread_m: 0.2
     line_neighbours: 5
-    max_neighbour_distance_m: 1
-    plane_max_rms_m: 0.1
-    plane_neighbours: 5
+    max_neighbour_distance_m: 1.5
+    plane_max_rms_m: 0.03
+    plane_min_spread_m: 0.3
+    plane_neighbours: 8
   min_features: 30
   rings: 0
   rotation_hz: 10
   update:
     correspondence_gate_probability: 0.99
     degeneracy_length_m: 10
+    degeneracy_ratio: 0.005
     degeneracy_sigma_m: 0.5
     enabled: true
     frame_gate_probability: 0.999

@@ -155,9 +155,10 @@ bool LidarUpdater::accumulate_pair(const EkfState& state, const Clone& ci, const
 
 int LidarUpdater::append_pair_rows(const Clone& ci, const Clone& cj, LidarFrameResult& res) {
   (void)cj;
-  // Directions of the relative pose in comparable units: attitude columns times a length.
+  // Directions of the relative pose in comparable units: an attitude change as the displacement it
+  // makes at degeneracy_length_m (H theta = (H / L) (theta L): the attitude columns divided by L).
   Eigen::Matrix<double, 6, 1> s;
-  s << Eigen::Vector3d::Constant(opt_.degeneracy_length_m), Eigen::Vector3d::Ones();
+  s << Eigen::Vector3d::Constant(1.0 / opt_.degeneracy_length_m), Eigen::Vector3d::Ones();
   const Eigen::Matrix<double, 6, 6> As = s.asDiagonal() * A_ * s.asDiagonal();
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(As);
   if (es.info() != Eigen::Success) return 0;

@@ -13,8 +13,10 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 
+// Non-finite points (not from the readers, which drop them) count as elevation 0.
 double elevation(const PointXYZIRT& p) {
-  return std::atan2(double(p.z), std::hypot(double(p.x), double(p.y)));
+  const double e = std::atan2(double(p.z), std::hypot(double(p.x), double(p.y)));
+  return std::isfinite(e) ? e : 0.0;
 }
 
 // Rings from an elevation histogram: 0.05 deg bins, a laser is a run of bins holding at least
@@ -28,9 +30,9 @@ int rings_from_histogram(std::vector<PointXYZIRT>& pts) {
     lo = std::min(lo, e);
     hi = std::max(hi, e);
   }
-  const int nb = static_cast<int>((hi - lo) / bin) + 1;
+  const int nb = std::min(static_cast<int>((hi - lo) / bin) + 1, 1 << 16);
   std::vector<int> hist(static_cast<std::size_t>(nb), 0);
-  for (const auto& p : pts) ++hist[std::min(nb - 1, static_cast<int>((elevation(p) - lo) / bin))];
+  for (const auto& p : pts) ++hist[std::clamp(static_cast<int>((elevation(p) - lo) / bin), 0, nb - 1)];
   long long occupied = 0, total = 0;
   for (int h : hist)
     if (h > 0) {
@@ -66,8 +68,48 @@ int rings_from_histogram(std::vector<PointXYZIRT>& pts) {
     if (pb < 0 || (next >= 0 && next - b < b - pb)) choose = next;
     nearest[b] = run_of[choose];
   }
-  for (auto& p : pts) p.ring = static_cast<std::uint16_t>(nearest[std::min(nb - 1, static_cast<int>((elevation(p) - lo) / bin))]);
+  for (auto& p : pts) p.ring = static_cast<std::uint16_t>(nearest[std::clamp(static_cast<int>((elevation(p) - lo) / bin), 0, nb - 1)]);
   return runs;
+}
+
+// Rings from the file order, when the points come one laser after the other (KITTI .bin): following
+// the azimuth in the turning direction (the sign of the net azimuth change), a new scan line starts
+// where a full turn (less 1 mrad) has been swept since the line began, or where the azimuth jumps back by more
+// than 45 deg. Lines are ranked by mean elevation (0 = lowest). Returns 0 when the order does not look
+// like scan lines (fewer than 4 or more than 512 lines, or fewer than 50 points a line on average).
+int rings_from_scan_lines(std::vector<PointXYZIRT>& pts) {
+  const std::size_t n = pts.size();
+  if (n < 200) return 0;
+  std::vector<double> az(n);
+  for (std::size_t i = 0; i < n; ++i) az[i] = std::atan2(double(pts[i].y), double(pts[i].x));
+  double net = 0.0;
+  for (std::size_t i = 1; i < n; ++i) net += std::remainder(az[i] - az[i - 1], 2 * kPi);
+  const double dir = net >= 0 ? 1.0 : -1.0;
+  std::vector<std::size_t> starts{0};
+  double swept = 0.0;
+  for (std::size_t i = 1; i < n; ++i) {
+    const double step = dir * std::remainder(az[i] - az[i - 1], 2 * kPi);
+    swept += step;
+    if (swept >= 2 * kPi - 1e-3 || step < -45.0 * kDeg) {
+      starts.push_back(i);
+      swept = 0.0;
+    }
+  }
+  const std::size_t lines = starts.size();
+  if (lines < 4 || lines > 512 || n / lines < 50) return 0;
+  starts.push_back(n);
+  std::vector<std::pair<double, std::size_t>> mean_el(lines);
+  for (std::size_t l = 0; l < lines; ++l) {
+    double sum = 0.0;
+    for (std::size_t i = starts[l]; i < starts[l + 1]; ++i) sum += elevation(pts[i]);
+    mean_el[l] = {sum / double(starts[l + 1] - starts[l]), l};
+  }
+  std::sort(mean_el.begin(), mean_el.end());
+  std::vector<std::uint16_t> rank(lines);
+  for (std::size_t r = 0; r < lines; ++r) rank[mean_el[r].second] = static_cast<std::uint16_t>(r);
+  for (std::size_t l = 0; l < lines; ++l)
+    for (std::size_t i = starts[l]; i < starts[l + 1]; ++i) pts[i].ring = rank[l];
+  return static_cast<int>(lines);
 }
 
 }  // namespace
@@ -79,7 +121,8 @@ int complete_ring_and_time(LidarSweep& sweep, const LidarGeometry& g) {
   int rings = g.rings;
   if (!sweep.has_ring && !pts.empty()) {
     if (rings == 0) {
-      rings = rings_from_histogram(pts);
+      rings = rings_from_scan_lines(pts);
+      if (rings == 0) rings = rings_from_histogram(pts);
     } else {
       double lo = g.min_elevation_deg * kDeg, hi = g.max_elevation_deg * kDeg;
       if (!(hi > lo)) {  // not given: the data's extremes
@@ -105,6 +148,10 @@ int complete_ring_and_time(LidarSweep& sweep, const LidarGeometry& g) {
     const double az0 = std::atan2(double(pts[0].y), double(pts[0].x));
     for (auto& p : pts) {
       const double az = std::atan2(double(p.y), double(p.x));
+      if (!std::isfinite(az)) {
+        p.time = 0.0f;
+        continue;
+      }
       double swept = g.clockwise ? az0 - az : az - az0;
       swept = std::fmod(swept, 2 * kPi);
       if (swept < 0) swept += 2 * kPi;
@@ -130,7 +177,7 @@ void deskew(std::vector<PointXYZIRT>& points, const SweepMotion& m) {
   for (std::size_t k = 0; k < n; ++k) q[k] = Eigen::Quaterniond(m.R_ref_l[k]).normalized();
   std::size_t seg = 0;
   for (auto& pt : points) {
-    const double t = pt.time;
+    const double t = std::isfinite(pt.time) ? double(pt.time) : m.t_s.front();
     Eigen::Matrix3d R;
     Eigen::Vector3d p;
     if (n == 1 || t <= m.t_s.front()) {

@@ -55,7 +55,7 @@ struct LidarUpdateOptions {
   // lidar.update.degeneracy_ratio: a direction with less than this share of the best direction's
   // information is degenerate too (the noise of fitted normals lends every direction a little
   // information: open ground "constrains" x and y to centimetres through normals tilted by the noise).
-  double degeneracy_ratio = 0.001;
+  double degeneracy_ratio = 0.005;
   MatchOptions match;              // lidar.match.*
   void load(Config& cfg);
 };

@@ -19,6 +19,7 @@
 #include "gilnav/gnss/signal_selection.hpp"
 #include "gilnav/ins/ins_options.hpp"
 #include "gilnav/io/imu_reader.hpp"
+#include "gilnav/lidar/feature_frame.hpp"
 
 namespace gilnav {
 
