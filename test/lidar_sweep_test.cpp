@@ -302,7 +302,14 @@ TEST(LidarFeatureFrame, MatchesPlanesAndLines) {
   FeatureFrame frame;
   frame.build(fc);
   EXPECT_EQ(frame.features().planes.size(), fc.planes.size());
-  const MatchOptions opt;
+  // The lattice's own tolerances (the defaults are tuned for real sweeps: 8 neighbours over 1.5 m,
+  // 3 cm flatness, 0.3 m spread across rings).
+  MatchOptions opt;
+  opt.plane_neighbours = 5;
+  opt.max_neighbour_distance_m = 1.0;
+  opt.plane_max_rms_m = 0.1;
+  opt.plane_min_spread_m = 0.0;
+  opt.line_min_spread_m = 0.0;
   PlaneFeature pl;
   const Eigen::Vector3d q(1.1, -0.7, 0.1 * 1.1 + 0.2 * 0.7 + 2.0 + 0.3);
   ASSERT_TRUE(frame.match_plane(q, opt, &pl));
@@ -345,7 +352,14 @@ TEST(LidarFeatureFrame, SweepFeaturesMatchTheirOwnSweep) {
   extract_features(other, kRings, FeatureOptions(), &b);
   FeatureFrame frame;
   frame.build(a);
-  const MatchOptions opt;
+  // The lattice's own tolerances (the defaults are tuned for real sweeps: 8 neighbours over 1.5 m,
+  // 3 cm flatness, 0.3 m spread across rings).
+  MatchOptions opt;
+  opt.plane_neighbours = 5;
+  opt.max_neighbour_distance_m = 1.0;
+  opt.plane_max_rms_m = 0.1;
+  opt.plane_min_spread_m = 0.0;
+  opt.line_min_spread_m = 0.0;
   int planes = 0;
   double worst = 0;
   for (const auto& x : b.planes) {

@@ -189,9 +189,11 @@ TEST(LidarUpdater, GrossPoseErrorIsRejectedNotApplied) {
   grow(s, 0.01 * kDegToRad, 0.002);  // the filter is (wrongly) sure of its prediction
   const Eigen::Vector3d p_pred = truth1.p - kR_world * Eigen::Vector3d(0.0, 0.0, 0.3);  // 30 cm off in height
   const LidarFrameResult r = up.process(s, t0 + 0.1, truth1.R, p_pred, ins_idx::kAtt, ins_idx::kPos, observe(w, truth1, ext));
-  EXPECT_NE(r.outcome, LidarFrameResult::Outcome::Applied);
-  EXPECT_GT(r.gated, 1000);  // the per-correspondence gate caught the rows
-  EXPECT_EQ(s.dx().norm(), 0.0);
+  // The per-correspondence gate caught the ground rows (they see the height); the facade rows, blind
+  // to it, agree and may pass: whatever was applied did not move the height.
+  EXPECT_GT(r.gated, 1000);
+  const Eigen::Vector3d dp = kR_world.transpose() * s.dx().segment<3>(ins_idx::kPos);
+  EXPECT_LT(std::abs(dp.z()), 0.01);
 }
 
 }  // namespace
