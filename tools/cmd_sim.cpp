@@ -18,6 +18,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
+}  // namespace
+
 // A path to an existing file, or a shipped scenario name: ./config/scenarios/NAME.yaml, then the
 // source tree's config/scenarios.
 std::string resolve_scenario(const std::string& arg) {
@@ -34,7 +36,6 @@ std::string resolve_scenario(const std::string& arg) {
               (names.empty() ? std::string() : " (shipped: " + names + ")"));
 }
 
-}  // namespace
 
 Action add_sim_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("sim", "Simulate a dataset (GNSS RINEX + products, IMU, LiDAR PCD, truth) from a scenario");

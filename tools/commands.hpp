@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <string>
 
 namespace gilnav::cli {
 
@@ -14,5 +15,9 @@ Action add_config_command(CLI::App& app);
 Action add_replay_command(CLI::App& app);
 Action add_sim_command(CLI::App& app);
 Action add_obsstats_command(CLI::App& app);
+Action add_lidarstats_command(CLI::App& app);
+
+// A path to an existing scenario file, or the name of a shipped one (cmd_sim.cpp); throws Error.
+std::string resolve_scenario(const std::string& arg);
 
 }  // namespace gilnav::cli

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   actions["replay"] = gilnav::cli::add_replay_command(app);
   actions["sim"] = gilnav::cli::add_sim_command(app);
   actions["obsstats"] = gilnav::cli::add_obsstats_command(app);
+  actions["lidarstats"] = gilnav::cli::add_lidarstats_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -71,6 +71,23 @@ void write_obs(const std::string& path, const RinexObsHeader& h, const std::vect
 
 }  // namespace
 
+Scene lidar_scene(const Scenario& sc, const TrajectoryGenerator& traj, const Scene& city) {
+  Scene s = city;
+  if (!sc.scene.street_life) return s;
+  std::vector<Eigen::Vector2d> path;
+  std::vector<double> times;
+  const double T = traj.duration_s();
+  for (int k = 0;; ++k) {
+    const double t = std::min(0.1 * k, T);
+    times.push_back(t);
+    path.push_back(traj.sample(t).p_enu0.head<2>());
+    if (t >= T) break;
+  }
+  add_street_life(s, sc.trajectory.waypoints_en_m, sc.scene, path);
+  add_ego_lane_traffic(s, sc.scene, times, path);
+  return s;
+}
+
 DatasetResult write_sim_dataset(const Scenario& sc, const std::string& scenario_yaml, const std::string& out_dir,
                                 const ProgressFn& progress) {
   const auto say = [&](const std::string& m) {
@@ -156,7 +173,11 @@ DatasetResult write_sim_dataset(const Scenario& sc, const std::string& scenario_
   // LiDAR sweeps within the span, one PCD each.
   std::vector<ScanIndexEntry> index;
   if (sc.lidar_enabled) {
-    const LidarSimulator lidar(scene, traj, sc.lidar);
+    const Scene seen = lidar_scene(sc, traj, scene);
+    say(strprintf("lidar scene: + %zu boxes, %zu cylinders, %zu moving (street life)",
+                  seen.boxes().size() - scene.boxes().size(), seen.cylinders().size() - scene.cylinders().size(),
+                  seen.moving_boxes().size()));
+    const LidarSimulator lidar(seen, traj, sc.lidar);
     const int n = std::min(lidar.scan_count(),
                            static_cast<int>(std::floor(duration * sc.lidar.model.rotation_hz + 1e-9)));
     double sum = 0.0, mn = 1e300, mx = 0.0;

@@ -26,6 +26,11 @@ double reflectivity(SurfaceKind k) {
     case SurfaceKind::Tunnel: return 0.5;
     case SurfaceKind::Pole: return 0.9;
     case SurfaceKind::Tree: return 0.3;
+    case SurfaceKind::Vehicle: return 0.5;
+    case SurfaceKind::Pedestrian: return 0.35;
+    case SurfaceKind::Furniture: return 0.7;
+    case SurfaceKind::Frontage: return 0.6;
+    case SurfaceKind::Canopy: return 0.3;
   }
   return 0.5;
 }
@@ -124,6 +129,11 @@ LidarScan LidarSimulator::scan(int index) const {
   }
   s.points.reserve(static_cast<size_t>(columns_) * lasers);
   const SensorPose start = pose(s.t_start_s);
+  // Moving objects that may come within range during the sweep (placed at each column's firing time).
+  const double reach = opt_.model.max_range_m + 5.0 * opt_.range_noise_m;
+  const double travel = (pose(s.t_start_s + period).p_enu0_l - start.p_enu0_l).head<2>().norm();
+  const std::vector<int> movers =
+      scene_.moving_near(start.p_enu0_l.head<2>(), reach + travel, s.t_start_s, s.t_start_s + period);
   for (int j = 0; j < columns_; ++j) {
     const double t_rel = j * period / columns_;
     const SensorPose ps = opt_.motion_distortion ? pose(s.t_start_s + t_rel) : start;
@@ -134,7 +144,7 @@ LidarScan LidarSimulator::scan(int index) const {
       const Eigen::Vector3d d = ps.R_enu0_l * d_l;
       ++s.rays;
       const double noise = opt_.range_noise_m * gaussian(rng);  // drawn for every beam: stable streams
-      const auto hit = scene_.cast(ps.p_enu0_l, d, opt_.model.max_range_m + 5.0 * opt_.range_noise_m);
+      const auto hit = scene_.cast_at(ps.p_enu0_l, d, reach, s.t_start_s + t_rel, &movers);
       if (!hit) continue;
       const double r = hit->range_m + noise;
       if (r < opt_.model.min_range_m || r > opt_.model.max_range_m) continue;

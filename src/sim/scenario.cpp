@@ -89,6 +89,27 @@ void load_scene(Config& cfg, Scenario& s) {
   cfg.get_positive("scene.overpass_width_m", o.overpass_width_m);
   cfg.get_positive("scene.overpass_clearance_m", o.overpass_clearance_m);
   cfg.get_positive("scene.grid_cell_m", o.grid_cell_m);
+  // Street life (LiDAR only; negative = the density preset).
+  cfg.get("scene.street_life", o.street_life);
+  cfg.get("scene.sidewalk_width_m", o.sidewalk_width_m);
+  cfg.get("scene.lane_width_m", o.lane_width_m, 2.5, 5.0);
+  cfg.get("scene.ego_clearance_m", o.ego_clearance_m, 1.0);
+  cfg.get("scene.frontage_fill_probability", o.frontage_fill_probability, std::nullopt, 1.0);
+  cfg.get_positive("scene.frontage_height_min_m", o.frontage_height_min_m);
+  cfg.get_positive("scene.frontage_height_max_m", o.frontage_height_max_m);
+  cfg.get_positive("scene.frontage_depth_m", o.frontage_depth_m);
+  cfg.get("scene.parked_vehicles_per_100m", o.parked_vehicles_per_100m);
+  cfg.get("scene.moving_vehicles_per_100m", o.moving_vehicles_per_100m);
+  cfg.get("scene.bus_fraction", o.bus_fraction, std::nullopt, 1.0);
+  cfg.get("scene.vehicle_speed_min_m_s", o.vehicle_speed_min_m_s, 0.0);
+  cfg.get("scene.vehicle_speed_max_m_s", o.vehicle_speed_max_m_s, 0.0, 40.0);
+  cfg.get("scene.pedestrians_per_100m", o.pedestrians_per_100m);
+  cfg.get("scene.furniture_per_100m", o.furniture_per_100m);
+  cfg.get("scene.railing_fraction", o.railing_fraction, std::nullopt, 1.0);
+  cfg.get("scene.signboards_per_100m", o.signboards_per_100m);
+  cfg.get("scene.tree_canopy_radius_m", o.tree_canopy_radius_m, 0.0, 6.0);
+  cfg.get("scene.lead_vehicle_probability", o.lead_vehicle_probability, std::nullopt, 1.0);
+  cfg.get("scene.follower_vehicle_probability", o.follower_vehicle_probability, std::nullopt, 1.0);
   try {
     validate(o);
   } catch (const OptionError& e) {

@@ -85,6 +85,11 @@ std::string to_string(SurfaceKind k) {
     case SurfaceKind::Tunnel: return "tunnel";
     case SurfaceKind::Pole: return "pole";
     case SurfaceKind::Tree: return "tree";
+    case SurfaceKind::Vehicle: return "vehicle";
+    case SurfaceKind::Pedestrian: return "pedestrian";
+    case SurfaceKind::Furniture: return "furniture";
+    case SurfaceKind::Frontage: return "frontage";
+    case SurfaceKind::Canopy: return "canopy";
   }
   return "unknown";
 }
@@ -107,6 +112,96 @@ int Scene::add_cylinder(const SceneCylinder& c) {
   cylinders_.push_back(c);
   indexed_ = false;
   return kCylinderIdBase + static_cast<int>(cylinders_.size()) - 1;
+}
+
+int Scene::add_moving_box(const MovingBox& m) {
+  const double len = (m.b_m - m.a_m).norm();
+  if (!m.a_m.allFinite() || !m.b_m.allFinite() || !(len > 1e-6))
+    throw Error("Scene::add_moving_box: the stretch a_m -> b_m must be finite and longer than 1e-6 m");
+  if (!(m.half_size_m.minCoeff() > 0.0) || !m.half_size_m.allFinite() || !(m.height_m > 0.0) ||
+      !std::isfinite(m.height_m))
+    throw Error("Scene::add_moving_box: need half_size_m > 0 and height_m > 0");
+  if (!std::isfinite(m.s0_m) || !std::isfinite(m.speed_m_s))
+    throw Error("Scene::add_moving_box: s0_m and speed_m_s must be finite");
+  if (m.track_t_s.size() != m.track_en_m.size()) throw Error("Scene::add_moving_box: track_t_s and track_en_m differ in size");
+  for (size_t k = 0; k < m.track_t_s.size(); ++k)
+    if (!std::isfinite(m.track_t_s[k]) || !m.track_en_m[k].allFinite() || (k > 0 && !(m.track_t_s[k] > m.track_t_s[k - 1])))
+      throw Error("Scene::add_moving_box: the track needs finite points at increasing times");
+  moving_.push_back(m);
+  return kMovingIdBase + static_cast<int>(moving_.size()) - 1;
+}
+
+std::optional<SceneBox> Scene::moving_box_at(int m, double t_s) const {
+  const MovingBox& mb = moving_.at(static_cast<size_t>(m));
+  Eigen::Vector2d c;
+  if (!mb.track_t_s.empty()) {
+    const auto& tt = mb.track_t_s;
+    if (t_s < tt.front() || t_s > tt.back()) return std::nullopt;
+    const size_t j = std::min<size_t>(std::upper_bound(tt.begin(), tt.end(), t_s) - tt.begin(), tt.size() - 1);
+    const size_t i = j == 0 ? 0 : j - 1;
+    const double u = tt[j] > tt[i] ? (t_s - tt[i]) / (tt[j] - tt[i]) : 0.0;
+    c = mb.track_en_m[i] + std::clamp(u, 0.0, 1.0) * (mb.track_en_m[j] - mb.track_en_m[i]);
+  } else {
+    const Eigen::Vector2d ab = mb.b_m - mb.a_m;
+    const double len = ab.norm();
+    double s = std::fmod(mb.s0_m + mb.speed_m_s * t_s, len);
+    if (s < 0.0) s += len;
+    c = mb.a_m + (s / len) * ab;
+  }
+  const double z = ground_height_m(c.x(), c.y());
+  SceneBox b;
+  b.lo = Eigen::Vector3d(c.x() - mb.half_size_m.x(), c.y() - mb.half_size_m.y(), z - 0.05);
+  b.hi = Eigen::Vector3d(c.x() + mb.half_size_m.x(), c.y() + mb.half_size_m.y(), z + mb.height_m);
+  b.kind = mb.kind;
+  return b;
+}
+
+std::vector<int> Scene::moving_near(const Eigen::Vector2d& p, double radius_m, double t0_s, double t1_s) const {
+  std::vector<int> out;
+  for (size_t i = 0; i < moving_.size(); ++i) {
+    const MovingBox& mb = moving_[i];
+    if (!mb.track_t_s.empty()) {  // keyframed: present at either end of the span, or in between
+      if (t1_s < mb.track_t_s.front() || t0_s > mb.track_t_s.back()) continue;
+      const auto b0 = moving_box_at(static_cast<int>(i), std::max(t0_s, mb.track_t_s.front()));
+      const auto b1 = moving_box_at(static_cast<int>(i), std::min(t1_s, mb.track_t_s.back()));
+      const Eigen::Vector2d c0 = 0.5 * (b0->lo + b0->hi).head<2>(), c1 = 0.5 * (b1->lo + b1->hi).head<2>();
+      if ((c0 - p).norm() <= radius_m + mb.half_size_m.norm() + (c1 - c0).norm()) out.push_back(static_cast<int>(i));
+      continue;
+    }
+    const double travel = std::abs(mb.speed_m_s) * std::abs(t1_s - t0_s);
+    const double reach = radius_m + mb.half_size_m.norm() + travel;
+    // Where it is at t0 (a wrap within the span moves it to the other end: test both ends then).
+    const SceneBox b = *moving_box_at(static_cast<int>(i), t0_s);
+    const Eigen::Vector2d c = 0.5 * (b.lo + b.hi).head<2>();
+    const bool may_wrap = travel > 0.0 && std::min((c - mb.a_m).norm(), (c - mb.b_m).norm()) <= travel + 1e-9;
+    if ((c - p).norm() <= reach || (may_wrap && std::min((mb.a_m - p).norm(), (mb.b_m - p).norm()) <= reach))
+      out.push_back(static_cast<int>(i));
+  }
+  return out;
+}
+
+std::optional<Hit> Scene::cast_at(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double max_range_m,
+                                  double t_s, const std::vector<int>* moving) const {
+  std::optional<Hit> best = cast(origin, dir, max_range_m);
+  if (moving_.empty() || (moving && moving->empty())) return best;
+  const Eigen::Vector3d d = dir.normalized();
+  const size_t n = moving ? moving->size() : moving_.size();
+  for (size_t k = 0; k < n; ++k) {
+    const int i = moving ? (*moving)[k] : static_cast<int>(k);
+    const std::optional<SceneBox> b = moving_box_at(i, t_s);
+    if (!b) continue;
+    double t = 0.0;
+    Eigen::Vector3d nrm;
+    if (!hit_box(*b, origin, d, best ? best->range_m : max_range_m, t, nrm)) continue;
+    Hit h;
+    h.range_m = t;
+    h.point = origin + t * d;
+    h.normal = nrm;
+    h.object_id = kMovingIdBase + i;
+    h.kind = b->kind;
+    best = h;
+  }
+  return best;
 }
 
 void Scene::set_terrain(Terrain t) { terrain_ = std::make_shared<const Terrain>(std::move(t)); }

@@ -12,6 +12,7 @@
 
 #include "gilnav/core/error.hpp"
 #include "gilnav/sim/scene.hpp"
+#include "route_geometry.hpp"
 #include "sim_random.hpp"
 
 namespace gilnav {
@@ -19,102 +20,10 @@ namespace {
 
 using sim_random::uniform;
 using sim_random::uniform01;
+using route_geometry::oriented_aabb;
+using route_geometry::Polyline;
+using route_geometry::RouteIndex;
 
-
-struct Polyline {
-  std::vector<Eigen::Vector2d> p;
-  std::vector<double> s;  // cumulative arc length
-  double length() const { return s.back(); }
-  // Point and unit tangent at arc length x (clamped to the route).
-  void at(double x, Eigen::Vector2d& c, Eigen::Vector2d& t) const {
-    x = std::clamp(x, 0.0, length());
-    size_t i = std::upper_bound(s.begin(), s.end(), x) - s.begin();
-    i = std::min(std::max<size_t>(i, 1), p.size() - 1);
-    t = (p[i] - p[i - 1]).normalized();
-    c = p[i - 1] + (x - s[i - 1]) * t;
-  }
-};
-
-double point_segment_distance(const Eigen::Vector2d& q, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-  const Eigen::Vector2d ab = b - a;
-  const double u = std::clamp((q - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
-  return (a + u * ab - q).norm();
-}
-
-// Distance between a segment and an axis-aligned rectangle (0 when they touch or overlap).
-double segment_rect_distance(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& lo,
-                             const Eigen::Vector2d& hi) {
-  // Overlap test: clip the segment against the rectangle (Liang-Barsky).
-  double t0 = 0.0, t1 = 1.0;
-  const Eigen::Vector2d d = b - a;
-  bool hit = true;
-  for (int k = 0; k < 2 && hit; ++k) {
-    if (d[k] == 0.0) {
-      hit = a[k] >= lo[k] && a[k] <= hi[k];
-      continue;
-    }
-    double ta = (lo[k] - a[k]) / d[k], tb = (hi[k] - a[k]) / d[k];
-    if (ta > tb) std::swap(ta, tb);
-    t0 = std::max(t0, ta);
-    t1 = std::min(t1, tb);
-    hit = t0 <= t1;
-  }
-  if (hit) return 0.0;
-  auto rect_dist = [&](const Eigen::Vector2d& q) { return (lo - q).cwiseMax(q - hi).cwiseMax(0.0).norm(); };
-  double best = std::min(rect_dist(a), rect_dist(b));
-  const Eigen::Vector2d corners[4] = {lo, {hi.x(), lo.y()}, hi, {lo.x(), hi.y()}};
-  for (const auto& c : corners) best = std::min(best, point_segment_distance(c, a, b));
-  return best;
-}
-
-// The route's segments bucketed in square cells, so that "is this object within `limit` of the
-// route" looks at the nearby segments only (a scan of every segment per object made the scene of a
-// 2 h drive take a minute). Distances below the limit are exact, and equal to those of a full scan;
-// beyond it the result is only known to be >= limit.
-class RouteIndex {
- public:
-  RouteIndex(const Polyline& r, double limit) : r_(r), limit_(limit), cell_(std::max(4.0 * limit, 20.0)) {
-    for (size_t i = 1; i < r.p.size(); ++i) {
-      const Eigen::Vector2d lo = r.p[i - 1].cwiseMin(r.p[i]), hi = r.p[i - 1].cwiseMax(r.p[i]);
-      for (long x = key(lo.x()); x <= key(hi.x()); ++x)
-        for (long y = key(lo.y()); y <= key(hi.y()); ++y) cells_[{x, y}].push_back(i);
-    }
-  }
-  double rect_distance(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) const {
-    double best = std::numeric_limits<double>::infinity();
-    visit(lo, hi, [&](size_t i) { best = std::min(best, segment_rect_distance(r_.p[i - 1], r_.p[i], lo, hi)); });
-    return best;
-  }
-  double point_distance(const Eigen::Vector2d& q) const {
-    double best = std::numeric_limits<double>::infinity();
-    visit(q, q, [&](size_t i) { best = std::min(best, point_segment_distance(q, r_.p[i - 1], r_.p[i])); });
-    return best;
-  }
-
- private:
-  long key(double v) const { return static_cast<long>(std::floor(v / cell_)); }
-  template <typename F>
-  void visit(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, F&& f) const {
-    for (long x = key(lo.x() - limit_); x <= key(hi.x() + limit_); ++x)
-      for (long y = key(lo.y() - limit_); y <= key(hi.y() + limit_); ++y) {
-        const auto it = cells_.find({x, y});
-        if (it == cells_.end()) continue;
-        for (size_t i : it->second) f(i);
-      }
-  }
-  const Polyline& r_;
-  double limit_, cell_;
-  std::map<std::pair<long, long>, std::vector<size_t>> cells_;
-};
-
-// Axis-aligned bound of an oriented rectangle: centre c, unit tangent t, half length a (along t), half width b.
-void oriented_aabb(const Eigen::Vector2d& c, const Eigen::Vector2d& t, double a, double b, Eigen::Vector2d& lo,
-                   Eigen::Vector2d& hi) {
-  const Eigen::Vector2d n(-t.y(), t.x());
-  const Eigen::Vector2d h(a * std::abs(t.x()) + b * std::abs(n.x()), a * std::abs(t.y()) + b * std::abs(n.y()));
-  lo = c - h;
-  hi = c + h;
-}
 
 void require(bool ok, const char* name, const char* rule) {
   if (!ok) throw OptionError(name, std::string("SceneOptions.") + name + " " + rule);
@@ -163,6 +72,31 @@ void validate(const SceneOptions& o) {
   require(o.terrain_cell_m > 0.0 && std::isfinite(o.terrain_cell_m), "terrain_cell_m", "must be > 0");
   require(o.terrain_margin_m >= 0.0 && std::isfinite(o.terrain_margin_m), "terrain_margin_m", "must be >= 0");
   require(o.terrain_footing_m >= 0.0 && std::isfinite(o.terrain_footing_m), "terrain_footing_m", "must be >= 0");
+  // Street life: negative = the preset; otherwise within range.
+  auto preset_or = [&](double v, double hi, const char* name, const char* rule) {
+    require(std::isfinite(v) && v <= hi, name, rule);
+  };
+  preset_or(o.sidewalk_width_m, 0.35 * o.street_width_m / 2, "sidewalk_width_m", "must be <= 0.35 x street_width_m / 2 (negative for the preset)");
+  require(o.lane_width_m >= 2.5 && o.lane_width_m <= 5.0, "lane_width_m", "must be in [2.5, 5]");
+  require(o.ego_clearance_m >= 1.0 && std::isfinite(o.ego_clearance_m), "ego_clearance_m", "must be >= 1");
+  preset_or(o.frontage_fill_probability, 1.0, "frontage_fill_probability", "must be <= 1 (negative for the preset)");
+  require(o.frontage_height_min_m > 0.0, "frontage_height_min_m", "must be > 0");
+  require(o.frontage_height_max_m >= o.frontage_height_min_m && std::isfinite(o.frontage_height_max_m),
+          "frontage_height_max_m", "must be >= frontage_height_min_m");
+  require(o.frontage_depth_m > 0.0 && std::isfinite(o.frontage_depth_m), "frontage_depth_m", "must be > 0");
+  preset_or(o.parked_vehicles_per_100m, 20.0, "parked_vehicles_per_100m", "must be <= 20 (negative for the preset)");
+  preset_or(o.moving_vehicles_per_100m, 15.0, "moving_vehicles_per_100m", "must be <= 15 (negative for the preset)");
+  preset_or(o.bus_fraction, 1.0, "bus_fraction", "must be <= 1 (negative for the preset)");
+  require(o.vehicle_speed_min_m_s >= 0.0, "vehicle_speed_min_m_s", "must be >= 0");
+  require(o.vehicle_speed_max_m_s >= o.vehicle_speed_min_m_s && o.vehicle_speed_max_m_s <= 40.0,
+          "vehicle_speed_max_m_s", "must be in [vehicle_speed_min_m_s, 40]");
+  preset_or(o.pedestrians_per_100m, 100.0, "pedestrians_per_100m", "must be <= 100 (negative for the preset)");
+  preset_or(o.furniture_per_100m, 50.0, "furniture_per_100m", "must be <= 50 (negative for the preset)");
+  preset_or(o.railing_fraction, 1.0, "railing_fraction", "must be <= 1 (negative for the preset)");
+  preset_or(o.signboards_per_100m, 50.0, "signboards_per_100m", "must be <= 50 (negative for the preset)");
+  preset_or(o.lead_vehicle_probability, 1.0, "lead_vehicle_probability", "must be <= 1 (negative for the preset)");
+  preset_or(o.follower_vehicle_probability, 1.0, "follower_vehicle_probability", "must be <= 1 (negative for the preset)");
+  require(o.tree_canopy_radius_m >= 0.0 && o.tree_canopy_radius_m <= 6.0, "tree_canopy_radius_m", "must be in [0, 6]");
 }
 
 Scene generate_scene(const std::vector<Eigen::Vector2d>& route_en_m, const SceneOptions& opt) {

@@ -48,6 +48,10 @@ struct RealismFigures {
   double lidar_points_per_scan_mean = 0.0, lidar_points_per_scan_min = 0.0, lidar_points_per_scan_max = 0.0;
 };
 
+// The scene the LiDAR sees: the city plus its street life (add_street_life and add_ego_lane_traffic,
+// scene.street_life), the ego vehicle's driven path sampled from traj every 0.1 s. The GNSS visibility uses the city alone.
+Scene lidar_scene(const Scenario& sc, const TrajectoryGenerator& traj, const Scene& city);
+
 RealismFigures gnss_realism(const std::vector<SimEpoch>& rover, const std::vector<GnssSystem>& systems);
 
 struct DatasetResult {

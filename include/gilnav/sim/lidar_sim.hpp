@@ -12,6 +12,8 @@
 // Convention (raw, distorted scan, as a real driver outputs it): each point is expressed in the LiDAR
 // frame AT ITS OWN FIRING TIME (the pose of its column), with time = t_rel since the scan start and
 // ring = laser index in increasing elevation (0 = lowest). Deskewing is the estimator's job.
+// Moving objects of the scene (Scene::moving_boxes: vehicles, pedestrians) are placed where they are at
+// each column's firing time (Scene::cast_at), so they smear and move between scans like real ones.
 // Range noise: Gaussian, sigma range_noise_m, along the beam; returns outside [min_range_m, max_range_m]
 // (after noise) are dropped. Intensity = 255 * reflectivity(surface) * |cos(incidence)|.
 // Determinism: the noise of scan k comes from std::mt19937_64 seeded with seed + k * 0x9E3779B97F4A7C15,

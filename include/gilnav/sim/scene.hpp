@@ -26,7 +26,9 @@
 
 namespace gilnav {
 
-enum class SurfaceKind { Ground, Building, Overpass, Tunnel, Pole, Tree };
+// Vehicle, Pedestrian, Furniture (railings, signs, bins, bollards), Frontage (low shop fronts filling
+// the gaps of a dense building line) and Canopy (tree crowns) come from add_street_life (LiDAR only).
+enum class SurfaceKind { Ground, Building, Overpass, Tunnel, Pole, Tree, Vehicle, Pedestrian, Furniture, Frontage, Canopy };
 std::string to_string(SurfaceKind k);
 
 struct SceneBox {
@@ -42,11 +44,31 @@ struct SceneCylinder {  // vertical, closed on top
   SurfaceKind kind = SurfaceKind::Pole;
 };
 
+// A box moving at constant speed along a straight stretch of street (a vehicle in its lane, a
+// pedestrian on the sidewalk): its footprint centre at time t [s since the drive start] is
+// a_m + mod(s0_m + speed_m_s t, L) (b_m - a_m) / L, L = |b_m - a_m| (it leaves the stretch at one end
+// and comes back in at the other: a steady flow of copies at constant velocity); its bottom stands on
+// the ground under that centre (minus 0.05 m), its top height_m above it.
+struct MovingBox {
+  Eigen::Vector2d a_m = Eigen::Vector2d::Zero(), b_m = Eigen::Vector2d::UnitX();  // the stretch (E, N)
+  Eigen::Vector2d half_size_m = Eigen::Vector2d::Constant(0.5);  // footprint half extents (E, N) [m]
+  double height_m = 1.5;
+  double s0_m = 0.0;       // position along the stretch at t = 0, in [0, L)
+  double speed_m_s = 0.0;  // signed: > 0 from a_m towards b_m
+  SurfaceKind kind = SurfaceKind::Vehicle;
+  // Keyframed instead (traffic ahead of / behind the ego vehicle) when track_t_s is not empty: the
+  // centre interpolated linearly between track_en_m at increasing times track_t_s [s]; absent outside
+  // [track_t_s.front(), track_t_s.back()]. a_m, b_m, s0_m and speed_m_s are then unused.
+  std::vector<double> track_t_s;
+  std::vector<Eigen::Vector2d> track_en_m;
+};
+
 struct Hit {
   double range_m = 0.0;                               // distance along the unit direction
   Eigen::Vector3d point = Eigen::Vector3d::Zero();    // enu0 [m]
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();   // unit outward normal of the surface hit
-  int object_id = -1;  // kGroundId, box index b, or cylinder index c as kCylinderIdBase + c
+  // kGroundId, box index b, cylinder index c as kCylinderIdBase + c, moving box m as kMovingIdBase + m
+  int object_id = -1;
   SurfaceKind kind = SurfaceKind::Ground;
 };
 
@@ -54,6 +76,7 @@ class Scene {
  public:
   static constexpr int kGroundId = -1;
   static constexpr int kCylinderIdBase = 1000000;
+  static constexpr int kMovingIdBase = 2000000;
 
   explicit Scene(double ground_z_m = 0.0, double grid_cell_m = 10.0);
 
@@ -69,6 +92,16 @@ class Scene {
   std::optional<Hit> cast(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double max_range_m) const;
   std::optional<Hit> cast_brute_force(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
                                       double max_range_m) const;
+  // Moving boxes are seen only by cast_at (the LiDAR): cast, line_of_sight and the GNSS paths below
+  // ignore them.
+  int add_moving_box(const MovingBox& m);  // throws Error for a degenerate box or stretch
+  // The moving box m at time t_s [s since the drive start]; nullopt when a keyframed one is absent then.
+  std::optional<SceneBox> moving_box_at(int m, double t_s) const;
+  // Moving boxes whose footprint may come within radius_m of p (E, N) during [t0_s, t1_s].
+  std::vector<int> moving_near(const Eigen::Vector2d& p, double radius_m, double t0_s, double t1_s) const;
+  // cast() plus the moving boxes listed (indices into moving_boxes(); every one when null) at time t_s.
+  std::optional<Hit> cast_at(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double max_range_m, double t_s,
+                             const std::vector<int>* moving = nullptr) const;
   // True when the open segment a -> b (minus 1e-6 m at each end) hits nothing.
   bool line_of_sight(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const;
   // Specular reflection of a far source in direction sat_dir (unit, receiver -> satellite) off a vertical
@@ -116,6 +149,7 @@ class Scene {
   const Terrain* terrain() const { return terrain_.get(); }
   const std::vector<SceneBox>& boxes() const { return boxes_; }
   const std::vector<SceneCylinder>& cylinders() const { return cylinders_; }
+  const std::vector<MovingBox>& moving_boxes() const { return moving_; }
   bool indexed() const { return indexed_; }
 
  private:
@@ -125,13 +159,14 @@ class Scene {
   std::shared_ptr<const Terrain> terrain_;  // null: the flat plane (shared: a Scene copies cheaply)
   std::vector<SceneBox> boxes_;
   std::vector<SceneCylinder> cylinders_;
+  std::vector<MovingBox> moving_;
   bool indexed_ = false;
   Eigen::Vector2d grid_lo_ = Eigen::Vector2d::Zero();
   int nx_ = 0, ny_ = 0;
   std::vector<std::vector<int>> cells_;  // object ids per cell, row-major (ix + nx * iy)
 };
 
-// ---- generation (src/sim/scene_generator.cpp) ----
+// ---- generation (src/sim/scene_generator.cpp, src/sim/street_life.cpp) ----
 
 enum class CityDensity { OpenSky, Suburban, DenseHighRise };
 
@@ -168,6 +203,27 @@ struct SceneOptions {
   // Terrain (only with a road profile, see generate_scene): cell of the height field, its margin around
   // the route, and how far below the lowest ground under its footprint an object's bottom goes.
   double terrain_cell_m = 2.0, terrain_margin_m = 150.0, terrain_footing_m = 0.05;
+
+  // ---- street life (add_street_life below; seen by the LiDAR only, see there) ----
+  // Negative values: the density preset, open sky / suburban / dense, given in brackets.
+  bool street_life = true;              // false: the LiDAR sees the bare city (as before issue 10)
+  double sidewalk_width_m = -1.0;       // facade to kerb [3 / 4 / 5 m], at most 0.35 x half the street
+  double lane_width_m = 3.5;            // traffic lanes at 1, 2 lane widths left/right of the centre line
+  double ego_clearance_m = 1.5;         // every moving vehicle keeps this far from the ego's driven path [m]
+  double frontage_fill_probability = -1.0;  // a gap >= 2 m in the building line gets a low frontage [0 / 0.4 / 0.95]
+  double frontage_height_min_m = 3.0, frontage_height_max_m = 9.0;  // shop fronts, podiums, hoardings
+  double frontage_depth_m = 6.0;        // away from the facade line
+  double parked_vehicles_per_100m = -1.0;  // per kerb with room for a parking lane [0.5 / 4 / 8]
+  double moving_vehicles_per_100m = -1.0;  // per traffic lane [0.5 / 3 / 7]
+  double bus_fraction = -1.0;           // of the vehicles, 12 m long, 3-4.4 m high [0.05 / 0.1 / 0.3]
+  double vehicle_speed_min_m_s = 1.0, vehicle_speed_max_m_s = 10.0;  // one speed per lane and leg
+  double pedestrians_per_100m = -1.0;   // per sidewalk, walking 0.8-1.6 m/s (a fifth standing) [0.2 / 5 / 25]
+  double furniture_per_100m = -1.0;     // bins, kiosks, bollards, cabinets per sidewalk [0.5 / 3 / 8]
+  double railing_fraction = -1.0;       // of the kerb length with a 1.1 m pedestrian railing [0 / 0.2 / 0.6]
+  double signboards_per_100m = -1.0;    // signs out from the facade, 3-15 m up, per side [0 / 0.5 / 8]
+  double tree_canopy_radius_m = 2.5;    // crown of each tree (radius 0.6-1 x this; 0 = trunks only)
+  double lead_vehicle_probability = -1.0;      // a vehicle ahead in the ego lane, per 15 s [0.1 / 0.4 / 0.8]
+  double follower_vehicle_probability = -1.0;  // a vehicle behind in the ego lane, per 15 s [0.1 / 0.4 / 0.8]
 };
 
 // Throws Error naming the first bad parameter (e.g. "SceneOptions.street_width_m must be > 0").
@@ -191,5 +247,32 @@ Scene generate_scene(const std::vector<Eigen::Vector2d>& route_en_m, const Scene
 // one without height changes (|u| <= 1e-9 everywhere), gives the flat scene of the first overload.
 Scene generate_scene(const std::vector<Eigen::Vector2d>& route_en_m, const SceneOptions& opt,
                      const std::vector<Eigen::Vector3d>& road_centre_enu_m);
+
+// What a real street holds besides its buildings (issue 10), added to a copy of the city for the LiDAR:
+// low frontage (Frontage boxes, 3-9 m) filling gaps of the building line (found by casting from the
+// facade line: a stretch of >= 2 m without a Building there is a gap), parked vehicles in a kerb lane,
+// moving vehicles (cars 3.8-5 x 1.8 x 1.4-1.9 m, buses 12 x 2.5 x 3-4.4 m) in the traffic lanes at
+// lane_width_m, 2 lane_width_m each side of the route centre line, pedestrians walking along the
+// sidewalks (MovingBox), street furniture, kerb railings, signboards out from the facades, tree crowns.
+// Moving objects are MovingBox (cast by Scene::cast_at at each firing time); everything else static.
+// Placement: every footprint stays out of the street of every other leg (its distance to the route
+// centre line is not below the lateral offset it was placed at) and moving vehicles keep ego_clearance_m
+// (parked: 1.2 m) from driven_path_en_m (the ego vehicle's path, lane changes and corner cuts
+// included), so no object ever stands where the ego vehicle drives; nothing is placed in the tunnel
+// but vehicles. Deterministic: each kind draws from its own std::mt19937_64 seeded by
+// sim_random::mix64(seed ^ a constant per kind), so the city's draws, and a city without street life,
+// stay as they were. Not seen by the GNSS (the GNSS visibility is given the city without it): vehicles
+// and pedestrians are low, the frontage at most a few storeys; see README "LiDAR realism".
+void add_street_life(Scene& scene, const std::vector<Eigen::Vector2d>& route_en_m, const SceneOptions& opt,
+                     const std::vector<Eigen::Vector2d>& driven_path_en_m);
+// Traffic in the ego vehicle's own lane (keyframed MovingBox): the drive is cut into blocks of 15 s; in
+// each a vehicle drives ahead with probability lead_vehicle_probability and one behind with
+// follower_vehicle_probability (negative: the preset, open sky / suburban / dense 0.1 / 0.4 / 0.8),
+// along the ego's own path at a gap (bumper to bumper, the ego 4.6 m long around its reference point)
+// of U(1.5, 4) m + U(1, 2) s x the ego's speed: queued close at a stop, further back when driving.
+// ego_t_s / ego_en_m: the ego reference point's path at increasing times (e.g. every 0.1 s).
+// Deterministic (its own stream, as add_street_life). Nothing when opt.street_life is false.
+void add_ego_lane_traffic(Scene& scene, const SceneOptions& opt, const std::vector<double>& ego_t_s,
+                          const std::vector<Eigen::Vector2d>& ego_en_m);
 
 }  // namespace gilnav
