@@ -21,7 +21,7 @@ namespace {
 
 struct LidarStatsArgs {
   std::vector<std::string> pcds, sets;
-  std::string scenario;
+  std::string scenario, write_dir;
   long long seed = -1;
   double from_s = 6.0, every_s = 6.0, band_m = 0.3, radius_m = 15.0;
   bool json = false, per_scan = false;
@@ -78,6 +78,11 @@ int run_lidarstats(const LidarStatsArgs& a) {
         kinds[to_string(q.kind) + (q.object_id >= Scene::kMovingIdBase ? " (moving)" : "")] += 1.0;
       }
       kind_points += static_cast<double>(s.points.size());
+      if (!a.write_dir.empty()) {
+        char name[40];
+        std::snprintf(name, sizeof name, "/scan_%06d.pcd", k);
+        write_pcd_binary(a.write_dir + name, s.to_pcd_points());
+      }
       char label[64];
       std::snprintf(label, sizeof label, "scan %d (t %.1f s)", k, s.t_start_s);
       scans.push_back({label, lidar_scan_figures(p, fo)});
@@ -134,6 +139,7 @@ Action add_lidarstats_command(CLI::App& app) {
   cmd->add_option("--every-s", a->every_s, "Sampling interval of the scans [s] (default 6)");
   cmd->add_option("--band-m", a->band_m, "Ground band width [m] (default 0.3)");
   cmd->add_option("--radius-m", a->radius_m, "Horizontal radius of the ground search [m] (default 15)");
+  cmd->add_option("--write-pcd", a->write_dir, "Also write the sampled simulated scans as DIR/scan_NNNNNN.pcd (DIR must exist)");
   cmd->add_flag("--per-scan", a->per_scan, "Print every scan's figures");
   cmd->add_flag("--json", a->json, "Print one JSON object");
   return [a]() { return run_lidarstats(*a); };

@@ -56,6 +56,11 @@ scene:
   # is left off: over seeds 1-12 it did not lower RTKLIB's solved share (0.5-1.5: 75 / 77 %, 0.7-1.6:
   # 74 / 77 %, 0.8-1.8: 75 / 78 % on seeds 1-8 / 9-12, against 72 / 78 % without; README).
   tree_probability: 0.2
+  # Street life (LiDAR only, include/gilnav/sim/scene.hpp add_street_life; the GNSS above does not see
+  # it): the dense preset (continuous low frontage, 12 vehicles per 100 m of lane, lead/follower traffic,
+  # 25 pedestrians per 100 m of sidewalk, railings, signboards) with Nathan Road's share of buses.
+  # Against the real TST HDL-32E scan (scripts/lidar_realism.sh, README "LiDAR realism").
+  bus_fraction: 0.4
 imu:
   grade: mems
   rate_hz: 200

@@ -3,6 +3,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <algorithm>
 #include <cstdio>
 #include <random>
 
@@ -134,17 +135,50 @@ LidarScan LidarSimulator::scan(int index) const {
   const double travel = (pose(s.t_start_s + period).p_enu0_l - start.p_enu0_l).head<2>().norm();
   const std::vector<int> movers =
       scene_.moving_near(start.p_enu0_l.head<2>(), reach + travel, s.t_start_s, s.t_start_s + period);
+  double max_tan_el = 0.0;
+  for (int i = 0; i < lasers; ++i) max_tan_el = std::max(max_tan_el, std::abs(se[i] / ce[i]));
+  std::vector<Scene::PlacedBox> placed, column;
   for (int j = 0; j < columns_; ++j) {
     const double t_rel = j * period / columns_;
     const SensorPose ps = opt_.motion_distortion ? pose(s.t_start_s + t_rel) : start;
     const double az = -j * opt_.model.azimuth_step_deg * kDeg;
     const double ca = std::cos(az), sa = std::sin(az);
+    // The movers at this column's firing time, and of those the ones the column can hit: every beam's
+    // horizontal direction lies within tol (rad) of the column's heading h (the sensor's tilt turns the
+    // beams of other elevations sideways), so a footprint grown by tol x its distance must meet the 2D
+    // ray along h.
+    column.clear();
+    if (!movers.empty()) {
+      placed = scene_.place_moving(movers, s.t_start_s + t_rel);
+      const Eigen::Vector3d h3 = ps.R_enu0_l * Eigen::Vector3d(ca, sa, 0.0);
+      const Eigen::Vector2d o = ps.p_enu0_l.head<2>();
+      const double hn = h3.head<2>().norm();
+      const double tilt = ps.R_enu0_l.col(2).head<2>().norm();  // sin of the sensor's tilt
+      const double tol = (hn > 0.5 ? max_tan_el * tilt / hn : 10.0) + 1e-3;
+      const Eigen::Vector2d h = hn > 0.0 ? Eigen::Vector2d(h3.head<2>() / hn) : Eigen::Vector2d::UnitX();
+      for (const Scene::PlacedBox& pb : placed) {
+        const Eigen::Vector2d lo = pb.box.lo.head<2>(), hi = pb.box.hi.head<2>();
+        const double g = tol * ((0.5 * (lo + hi) - o).norm() + 0.5 * (hi - lo).norm()) + 0.01;
+        double t0 = 0.0, t1 = reach;
+        for (int k = 0; k < 2 && t0 <= t1; ++k) {
+          const double a = lo[k] - g - o[k], b = hi[k] + g - o[k];
+          if (std::abs(h[k]) < 1e-12) {
+            if (a > 0.0 || b < 0.0) t0 = t1 + 1.0;
+            continue;
+          }
+          const double ta = a / h[k], tb = b / h[k];
+          t0 = std::max(t0, std::min(ta, tb));
+          t1 = std::min(t1, std::max(ta, tb));
+        }
+        if (t0 <= t1) column.push_back(pb);
+      }
+    }
     for (int i = 0; i < lasers; ++i) {
       const Eigen::Vector3d d_l(ce[i] * ca, ce[i] * sa, se[i]);
       const Eigen::Vector3d d = ps.R_enu0_l * d_l;
       ++s.rays;
       const double noise = opt_.range_noise_m * gaussian(rng);  // drawn for every beam: stable streams
-      const auto hit = scene_.cast_at(ps.p_enu0_l, d, reach, s.t_start_s + t_rel, &movers);
+      const auto hit = scene_.cast_with(ps.p_enu0_l, d, reach, column);
       if (!hit) continue;
       const double r = hit->range_m + noise;
       if (r < opt_.model.min_range_m || r > opt_.model.max_range_m) continue;

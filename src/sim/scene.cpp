@@ -180,28 +180,40 @@ std::vector<int> Scene::moving_near(const Eigen::Vector2d& p, double radius_m, d
   return out;
 }
 
-std::optional<Hit> Scene::cast_at(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double max_range_m,
-                                  double t_s, const std::vector<int>* moving) const {
+std::vector<Scene::PlacedBox> Scene::place_moving(const std::vector<int>& moving, double t_s) const {
+  std::vector<PlacedBox> out;
+  out.reserve(moving.size());
+  for (int i : moving)
+    if (const std::optional<SceneBox> b = moving_box_at(i, t_s)) out.push_back({i, *b});
+  return out;
+}
+
+std::optional<Hit> Scene::cast_with(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double max_range_m,
+                                    const std::vector<PlacedBox>& placed) const {
   std::optional<Hit> best = cast(origin, dir, max_range_m);
-  if (moving_.empty() || (moving && moving->empty())) return best;
+  if (placed.empty()) return best;
   const Eigen::Vector3d d = dir.normalized();
-  const size_t n = moving ? moving->size() : moving_.size();
-  for (size_t k = 0; k < n; ++k) {
-    const int i = moving ? (*moving)[k] : static_cast<int>(k);
-    const std::optional<SceneBox> b = moving_box_at(i, t_s);
-    if (!b) continue;
+  for (const PlacedBox& pb : placed) {
     double t = 0.0;
     Eigen::Vector3d nrm;
-    if (!hit_box(*b, origin, d, best ? best->range_m : max_range_m, t, nrm)) continue;
+    if (!hit_box(pb.box, origin, d, best ? best->range_m : max_range_m, t, nrm)) continue;
     Hit h;
     h.range_m = t;
     h.point = origin + t * d;
     h.normal = nrm;
-    h.object_id = kMovingIdBase + i;
-    h.kind = b->kind;
+    h.object_id = kMovingIdBase + pb.moving_index;
+    h.kind = pb.box.kind;
     best = h;
   }
   return best;
+}
+
+std::optional<Hit> Scene::cast_at(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double max_range_m,
+                                  double t_s, const std::vector<int>* moving) const {
+  if (moving) return cast_with(origin, dir, max_range_m, place_moving(*moving, t_s));
+  std::vector<int> all(moving_.size());
+  for (size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
+  return cast_with(origin, dir, max_range_m, place_moving(all, t_s));
 }
 
 void Scene::set_terrain(Terrain t) { terrain_ = std::make_shared<const Terrain>(std::move(t)); }

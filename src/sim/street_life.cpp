@@ -28,7 +28,7 @@ struct Preset {
 };
 constexpr Preset kPreset[3] = {{3.0, 0.0, 0.5, 0.5, 0.05, 0.2, 0.5, 0.0, 0.0, 0.1, 0.1},
                                {4.0, 0.4, 4.0, 3.0, 0.1, 5.0, 3.0, 0.2, 0.5, 0.4, 0.4},
-                               {5.0, 0.95, 8.0, 7.0, 0.3, 25.0, 8.0, 0.6, 8.0, 0.8, 0.8}};
+                               {5.0, 0.95, 8.0, 12.0, 0.3, 25.0, 8.0, 0.6, 8.0, 0.8, 0.8}};
 
 double pick(double v, double preset) { return v < 0.0 ? preset : v; }
 
@@ -169,23 +169,27 @@ void add_street_life(Scene& scene, const std::vector<Eigen::Vector2d>& route_en_
         for (const auto& [x0, x1] : stretches) {
           const double L = x1 - x0;
           const double v = uniform(rng_lane, opt.vehicle_speed_min_m_s, opt.vehicle_speed_max_m_s) * (side < 0 ? 1.0 : -1.0);
-          int count = static_cast<int>(std::floor(moving * L / 100.0 + uniform01(rng_lane)));
-          count = std::min(count, static_cast<int>(std::floor(L / 13.0)));
-          const double spacing = count > 0 ? L / count : 0.0;
-          for (int k = 0; k < count; ++k) {
+          // Vehicles one behind the other, mean spacing 100 / moving (front to front, >= length + 1.5 m),
+          // the last keeping 1.5 m to the first across the wrap.
+          const double mean_gap = std::max(1.5, 100.0 / moving - 5.5);
+          double x = uniform(rng_lane, 0.0, 2.0 * mean_gap), first_rear = x;
+          while (true) {
             const bool is_bus = uniform01(rng_lane) < bus;
             const double l = is_bus ? 12.0 : uniform(rng_lane, 3.8, 5.0), w = is_bus ? 2.5 : 1.8;
             const double h = is_bus ? uniform(rng_lane, 3.0, 4.4) : uniform(rng_lane, 1.4, 1.9);
+            const double gap = uniform(rng_lane, 1.5, 2.0 * mean_gap - 1.5);
+            if (x + l + 1.5 > first_rear + L) break;
             MovingBox m;
             m.a_m = at(x0, off);
             m.b_m = at(x1, off);
             oriented_aabb(Eigen::Vector2d::Zero(), t, l / 2, w / 2, lo, hi);
             m.half_size_m = hi;
             m.height_m = h;
-            m.s0_m = k * spacing + uniform(rng_lane, 0.0, std::max(0.0, spacing - 13.0));
+            m.s0_m = std::fmod(x + l / 2, L);
             m.speed_m_s = v;
             m.kind = SurfaceKind::Vehicle;
             movers.push_back(m);
+            x += l + gap;
           }
         }
       }
@@ -318,7 +322,7 @@ void add_ego_lane_traffic(Scene& scene, const SceneOptions& opt, const std::vect
       const bool is_bus = uniform01(rng) < bus;
       const double l = is_bus ? 12.0 : uniform(rng, 3.8, 5.0), w = is_bus ? 2.5 : 1.8;
       const double h = is_bus ? uniform(rng, 3.0, 4.4) : uniform(rng, 1.4, 1.9);
-      const double gap0 = uniform(rng, 1.5, 4.0), headway = uniform(rng, 1.0, 2.0);
+      const double gap0 = uniform(rng, 1.0, 3.0), headway = uniform(rng, 0.8, 1.6);
       if (!present) continue;
       MovingBox m;
       m.height_m = h;

@@ -102,6 +102,15 @@ class Scene {
   // cast() plus the moving boxes listed (indices into moving_boxes(); every one when null) at time t_s.
   std::optional<Hit> cast_at(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double max_range_m, double t_s,
                              const std::vector<int>* moving = nullptr) const;
+  // The same in two steps (the LiDAR places the movers once per column): the listed moving boxes where
+  // they are at t_s (absent ones left out), and cast() plus boxes so placed.
+  struct PlacedBox {
+    int moving_index = 0;
+    SceneBox box;
+  };
+  std::vector<PlacedBox> place_moving(const std::vector<int>& moving, double t_s) const;
+  std::optional<Hit> cast_with(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double max_range_m,
+                               const std::vector<PlacedBox>& placed) const;
   // True when the open segment a -> b (minus 1e-6 m at each end) hits nothing.
   bool line_of_sight(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const;
   // Specular reflection of a far source in direction sat_dir (unit, receiver -> satellite) off a vertical
@@ -214,7 +223,7 @@ struct SceneOptions {
   double frontage_height_min_m = 3.0, frontage_height_max_m = 9.0;  // shop fronts, podiums, hoardings
   double frontage_depth_m = 6.0;        // away from the facade line
   double parked_vehicles_per_100m = -1.0;  // per kerb with room for a parking lane [0.5 / 4 / 8]
-  double moving_vehicles_per_100m = -1.0;  // per traffic lane [0.5 / 3 / 7]
+  double moving_vehicles_per_100m = -1.0;  // per traffic lane, front to front [0.5 / 3 / 12]
   double bus_fraction = -1.0;           // of the vehicles, 12 m long, 3-4.4 m high [0.05 / 0.1 / 0.3]
   double vehicle_speed_min_m_s = 1.0, vehicle_speed_max_m_s = 10.0;  // one speed per lane and leg
   double pedestrians_per_100m = -1.0;   // per sidewalk, walking 0.8-1.6 m/s (a fifth standing) [0.2 / 5 / 25]
@@ -269,7 +278,7 @@ void add_street_life(Scene& scene, const std::vector<Eigen::Vector2d>& route_en_
 // each a vehicle drives ahead with probability lead_vehicle_probability and one behind with
 // follower_vehicle_probability (negative: the preset, open sky / suburban / dense 0.1 / 0.4 / 0.8),
 // along the ego's own path at a gap (bumper to bumper, the ego 4.6 m long around its reference point)
-// of U(1.5, 4) m + U(1, 2) s x the ego's speed: queued close at a stop, further back when driving.
+// of U(1, 3) m + U(0.8, 1.6) s x the ego's speed: queued close at a stop, further back when driving.
 // ego_t_s / ego_en_m: the ego reference point's path at increasing times (e.g. every 0.1 s).
 // Deterministic (its own stream, as add_street_life). Nothing when opt.street_life is false.
 void add_ego_lane_traffic(Scene& scene, const SceneOptions& opt, const std::vector<double>& ego_t_s,
