@@ -18,7 +18,13 @@
 //   street_segment_length_m (route arc length [m] of one street piece with its own depth; 0 = off, the
 //   default: lot heights independent), street_height_factor_min/max (dimensionless, default 1/1: the
 //   piece's factor on its lots' heights, drawn once per piece uniform in [min, max]), pole_*, tree_probability,
-//   kerb_offset_m, tunnel, tunnel_start_m, tunnel_length_m, tunnel_height_m, overpass, overpass_s_m, ...)
+//   kerb_offset_m, tunnel, tunnel_start_m, tunnel_length_m, tunnel_height_m, overpass, overpass_s_m, ...;
+//   street life, seen by the LiDAR only (SceneOptions and add_street_life in scene.hpp; negative values:
+//   the density preset): street_life (bool), sidewalk_width_m, lane_width_m, ego_clearance_m,
+//   frontage_fill_probability, frontage_height_min_m/max_m, frontage_depth_m, parked_vehicles_per_100m,
+//   moving_vehicles_per_100m, bus_fraction, vehicle_speed_min_m_s/max_m_s, pedestrians_per_100m,
+//   furniture_per_100m, railing_fraction, signboards_per_100m, tree_canopy_radius_m,
+//   lead_vehicle_probability, follower_vehicle_probability)
 //   imu.* (ImuErrorOptions::load) and imu.rate_hz
 //   lidar.enabled, lidar.model (vlp16|hdl32e), lidar.rotation_hz, lidar.range_noise_m,
 //   lidar.min_range_m, lidar.max_range_m, lidar.p_b_l_m, lidar.rpy_b_l_deg, lidar.motion_distortion

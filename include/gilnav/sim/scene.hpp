@@ -218,7 +218,7 @@ struct SceneOptions {
   bool street_life = true;              // false: the LiDAR sees the bare city (as before issue 10)
   double sidewalk_width_m = -1.0;       // facade to kerb [3 / 4 / 5 m], at most 0.35 x half the street
   double lane_width_m = 3.5;            // traffic lanes at 1, 2 lane widths left/right of the centre line
-  double ego_clearance_m = 1.5;         // every moving vehicle keeps this far from the ego's driven path [m]
+  double ego_clearance_m = 1.5;         // lane and parked vehicles keep this far from the ego's driven path [m]
   double frontage_fill_probability = -1.0;  // a gap >= 2 m in the building line gets a low frontage [0 / 0.4 / 0.95]
   double frontage_height_min_m = 3.0, frontage_height_max_m = 9.0;  // shop fronts, podiums, hoardings
   double frontage_depth_m = 6.0;        // away from the facade line
@@ -229,7 +229,7 @@ struct SceneOptions {
   double pedestrians_per_100m = -1.0;   // per sidewalk, walking 0.8-1.6 m/s (a fifth standing) [0.2 / 5 / 25]
   double furniture_per_100m = -1.0;     // bins, kiosks, bollards, cabinets per sidewalk [0.5 / 3 / 8]
   double railing_fraction = -1.0;       // of the kerb length with a 1.1 m pedestrian railing [0 / 0.2 / 0.6]
-  double signboards_per_100m = -1.0;    // signs out from the facade, 3-15 m up, per side [0 / 0.5 / 8]
+  double signboards_per_100m = -1.0;    // signs 1-6 m out from the facade, bottom 4.6-12 m up, per side [0 / 0.5 / 8]
   double tree_canopy_radius_m = 2.5;    // crown of each tree (radius 0.6-1 x this; 0 = trunks only)
   double lead_vehicle_probability = -1.0;      // a vehicle ahead in the ego lane, per 15 s [0.1 / 0.4 / 0.8]
   double follower_vehicle_probability = -1.0;  // a vehicle behind in the ego lane, per 15 s [0.1 / 0.4 / 0.8]
@@ -265,10 +265,13 @@ Scene generate_scene(const std::vector<Eigen::Vector2d>& route_en_m, const Scene
 // sidewalks (MovingBox), street furniture, kerb railings, signboards out from the facades, tree crowns.
 // Moving objects are MovingBox (cast by Scene::cast_at at each firing time); everything else static.
 // Placement: every footprint stays out of the street of every other leg (its distance to the route
-// centre line is not below the lateral offset it was placed at) and moving vehicles keep ego_clearance_m
-// (parked: 1.2 m) from driven_path_en_m (the ego vehicle's path, lane changes and corner cuts
-// included), so no object ever stands where the ego vehicle drives; nothing is placed in the tunnel
-// but vehicles. Deterministic: each kind draws from its own std::mt19937_64 seeded by
+// centre line is not below the lateral offset it was placed at) and lane and parked vehicles keep
+// ego_clearance_m from driven_path_en_m (the ego vehicle's path, lane changes and corner cuts included),
+// so no object ever stands where the ego vehicle drives (pedestrians, furniture and frontage stay on or
+// behind the sidewalks, signboards above 4.6 m); nothing but vehicles is placed in the tunnel. Lane
+// flows: vehicles one behind the other, one speed per lane and stretch (1-10 m/s, direction by side),
+// each a MovingBox wrapping round its stretch (the stretch ends where the ego's path or another street
+// comes too near), so they never overlap one another. Deterministic: each kind draws from its own std::mt19937_64 seeded by
 // sim_random::mix64(seed ^ a constant per kind), so the city's draws, and a city without street life,
 // stay as they were. Not seen by the GNSS (the GNSS visibility is given the city without it): vehicles
 // and pedestrians are low, the frontage at most a few storeys; see README "LiDAR realism".
