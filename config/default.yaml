@@ -121,6 +121,7 @@ lidar:
     min_range_m: 5
     plane_curvature_max_m2: 0.1
     sectors_per_ring: 6
+    silhouette_edges: false
   match:
     line_min_eigen_ratio: 3
     line_min_spread_m: 0.2
@@ -140,9 +141,10 @@ lidar:
     enabled: true
     frame_gate_probability: 0.999
     min_correspondences: 20
+    robust_k: 3
     sigma_line_m: 0.1
     sigma_plane_m: 0.2
-    use_lines: true
+    use_lines: false
     use_planes: true
     window_size: 4
 nhc:

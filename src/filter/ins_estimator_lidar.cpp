@@ -2,7 +2,6 @@
 // clone window update (LidarUpdater).
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <utility>
 
 #include "gilnav/core/error.hpp"
@@ -121,7 +120,7 @@ void InsEstimator::apply_lidar(const LidarSweep& sweep) {
     work.points.swap(sweep_points_);
     return;
   }
-  if (!std::getenv("GILNAV_NO_DESKEW")) deskew(work.points, motion_);
+  deskew(work.points, motion_);
   extract_features(work.points, rings, opt_.features, &features_);
   work.points.swap(sweep_points_);
   if (static_cast<int>(features_.edges.size() + features_.planes.size()) < opt_.min_features) {
@@ -131,6 +130,8 @@ void InsEstimator::apply_lidar(const LidarSweep& sweep) {
   const LidarFrameResult r = lidar_->process(state_, nav_.t, nav_.R_e_b, nav_.p_ecef, ins_idx::kAtt, ins_idx::kPos, features_);
   lidar_correspondences_ += r.correspondences;
   lidar_gated_ += r.gated;
+  if (r.outliers > 0) rejections_["lidar correspondences beyond the robust spread (moving objects, wrong matches)"] += r.outliers;
+  if (r.gated > 0) rejections_["lidar correspondences outside the chi-square gate"] += r.gated;
   if (r.degenerate_pairs > 0) ++epoch_failures_["lidar frame degenerate (only the constrained directions updated)"];
   switch (r.outcome) {
     case LidarFrameResult::Outcome::Applied:

@@ -3,8 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
+#include <limits>
 #include <utility>
 
 #include "gilnav/core/config.hpp"
@@ -21,6 +20,7 @@ void LidarUpdateOptions::load(Config& cfg) {
   cfg.get_positive("lidar.update.sigma_line_m", sigma_line_m);
   cfg.get_positive("lidar.update.sigma_plane_m", sigma_plane_m);
   cfg.get("lidar.update.correspondence_gate_probability", correspondence_probability, 0.5, 0.999999);
+  cfg.get("lidar.update.robust_k", robust_k, 0.0);
   cfg.get("lidar.update.frame_gate_probability", frame_probability, 0.5, 0.999999);
   cfg.get("lidar.update.min_correspondences", min_correspondences, 1);
   cfg.get_positive("lidar.update.degeneracy_length_m", degeneracy_length_m);
@@ -87,65 +87,82 @@ bool LidarUpdater::accumulate_pair(const EkfState& state, const Clone& ci, const
   P.bottomLeftCorner<6, 6>() = state.P().block<6, 6>(col_j, col_i);
   P.bottomRightCorner<6, 6>() = state.P().block<6, 6>(col_j, col_j);
   int used = 0;
-  if (opt_.use_lines) {
-    const double var = opt_.sigma_line_m * opt_.sigma_line_m, w = 1.0 / opt_.sigma_line_m;
-    const double thr = gate_corr_.threshold(2);
-    LineFeature line;
-    Eigen::Matrix<double, 2, 6> Hi, Hj;
-    Eigen::Matrix<double, 2, 12> H;
-    for (const Eigen::Vector3d& x : f.edges) {
+  for (int kind = 0; kind < 2; ++kind) {  // 0: lines, 1: planes
+    if (kind == 0 ? !opt_.use_lines : !opt_.use_planes) continue;
+    const double sigma = kind == 0 ? opt_.sigma_line_m : opt_.sigma_plane_m;
+    const double var = sigma * sigma, w = 1.0 / sigma;
+    const int rows = kind == 0 ? 2 : 1;
+    const double thr = gate_corr_.threshold(rows);
+    // Matched correspondences of this kind, with their innovations and Jacobians.
+    cand_.clear();
+    abs_r_.clear();
+    const std::vector<Eigen::Vector3d>& pts = kind == 0 ? f.edges : f.planes;
+    for (const Eigen::Vector3d& x : pts) {
       const Eigen::Vector3d q = point_in_frame(ci.pose, cj.pose, ext_, x);
-      if (!ci.frame.match_line(q, opt_.match, &line)) {
-        ++res.unmatched;
+      Candidate c;
+      c.rows = rows;
+      if (kind == 0) {
+        LineFeature line;
+        if (!ci.frame.match_line(q, opt_.match, &line)) {
+          ++res.unmatched;
+          continue;
+        }
+        // Innovation: the point lies on the line (0) minus the prediction.
+        c.r = -point_to_line_residual(ci.pose, cj.pose, ext_, x, line, &c.Hi, &c.Hj);
+        abs_r_.push_back(c.r.norm() / std::sqrt(2.0));
+      } else {
+        PlaneFeature plane;
+        if (!ci.frame.match_plane(q, opt_.match, &plane)) {
+          ++res.unmatched;
+          continue;
+        }
+        Eigen::Matrix<double, 1, 6> hi, hj;
+        c.r(0) = -point_to_plane_residual(ci.pose, cj.pose, ext_, x, plane, &hi, &hj);
+        c.r(1) = 0.0;
+        c.Hi.setZero();
+        c.Hj.setZero();
+        c.Hi.row(0) = hi;
+        c.Hj.row(0) = hj;
+        abs_r_.push_back(std::abs(c.r(0)));
+      }
+      cand_.push_back(c);
+    }
+    if (cand_.empty()) continue;
+    double limit = std::numeric_limits<double>::infinity();
+    if (opt_.robust_k > 0.0) {
+      const size_t mid = abs_r_.size() / 2;
+      std::nth_element(abs_r_.begin(), abs_r_.begin() + static_cast<std::ptrdiff_t>(mid), abs_r_.end());
+      limit = opt_.robust_k * 1.4826 * abs_r_[mid] * (rows == 2 ? std::sqrt(2.0) : 1.0);
+    }
+    for (Candidate& c : cand_) {
+      const double rn = rows == 2 ? c.r.norm() : std::abs(c.r(0));
+      if (rn > limit) {
+        ++res.outliers;
         continue;
       }
-      // Innovation: the point lies on the line (0) minus the prediction.
-      const Eigen::Vector2d r = -point_to_line_residual(ci.pose, cj.pose, ext_, x, line, &Hi, &Hj);
-      H << Hi, Hj;
-      Eigen::Matrix2d S = H * P * H.transpose();
-      S.diagonal().array() += var;
-      const double nis = r.dot(S.ldlt().solve(r));
+      double nis = 0.0;
+      if (rows == 2) {
+        Eigen::Matrix<double, 2, 12> H;
+        H << c.Hi, c.Hj;
+        Eigen::Matrix2d S = H * P * H.transpose();
+        S.diagonal().array() += var;
+        nis = c.r.dot(S.ldlt().solve(c.r));
+      } else {
+        Eigen::Matrix<double, 1, 12> H;
+        H << c.Hi.row(0), c.Hj.row(0);
+        nis = c.r(0) * c.r(0) / ((H * P * H.transpose())(0, 0) + var);
+      }
       if (!(nis <= thr)) {
         ++res.gated;
         continue;
       }
-      Hi *= w;
-      Hj *= w;
-      const Eigen::Vector2d rw = r * w;
+      const Eigen::Matrix<double, 2, 6> Hi = c.Hi.topRows(2) * w, Hj = c.Hj.topRows(2) * w;
+      const Eigen::Vector2d rw = c.r * w;  // (the unused second row of a plane is zero)
       A_.noalias() += Hj.transpose() * Hj;
       B_.noalias() += Hj.transpose() * Hi;
       c_.noalias() += Hj.transpose() * rw;
       rr_ += rw.squaredNorm();
-      m_ += 2;
-      ++used;
-    }
-  }
-  if (opt_.use_planes) {
-    const double var = opt_.sigma_plane_m * opt_.sigma_plane_m, w = 1.0 / opt_.sigma_plane_m;
-    const double thr = gate_corr_.threshold(1);
-    PlaneFeature plane;
-    Eigen::Matrix<double, 1, 6> Hi, Hj;
-    Eigen::Matrix<double, 1, 12> H;
-    for (const Eigen::Vector3d& x : f.planes) {
-      const Eigen::Vector3d q = point_in_frame(ci.pose, cj.pose, ext_, x);
-      if (!ci.frame.match_plane(q, opt_.match, &plane)) {
-        ++res.unmatched;
-        continue;
-      }
-      const double r = -point_to_plane_residual(ci.pose, cj.pose, ext_, x, plane, &Hi, &Hj);
-      H << Hi, Hj;
-      const double S = (H * P * H.transpose())(0, 0) + var;
-      if (!(r * r / S <= thr)) {
-        ++res.gated;
-        continue;
-      }
-      Hi *= w;
-      Hj *= w;
-      A_.noalias() += Hj.transpose() * Hj;
-      B_.noalias() += Hj.transpose() * Hi;
-      c_.noalias() += Hj.transpose() * (r * w);
-      rr_ += r * r * w * w;
-      m_ += 1;
+      m_ += rows;
       ++used;
     }
   }
@@ -165,10 +182,6 @@ int LidarUpdater::append_pair_rows(const Clone& ci, const Clone& cj, LidarFrameR
   const double lambda_min = std::max(1.0 / (opt_.degeneracy_sigma_m * opt_.degeneracy_sigma_m),
                                      opt_.degeneracy_ratio * es.eigenvalues().maxCoeff());
   int added = 0, dropped = 0;
-  if (std::getenv("GILNAV_LIDAR_DEBUG")) {
-    const Eigen::VectorXd ev = es.eigenvalues() / es.eigenvalues().maxCoeff();
-    std::fprintf(stderr, "eig ratios %.2e %.2e %.2e %.2e %.2e %.2e\n", ev(0), ev(1), ev(2), ev(3), ev(4), ev(5));
-  }
   const int pair = static_cast<int>(std::find_if(window_.begin(), window_.end(), [&](const Clone& c) { return c.id == ci.id; }) -
                                     window_.begin());
   for (int k = 0; k < 6; ++k) {
@@ -267,15 +280,6 @@ LidarFrameResult LidarUpdater::process(EkfState& state, const GpsTime& t, const 
   }
   meas_.R().setIdentity();
   res.update = state.update(meas_, &gate_frame_, &res.nis);
-  if (std::getenv("GILNAV_LIDAR_DEBUG")) {
-    const StateBlock* b = state.block({kBlockIns, 0});
-    const Eigen::Vector3d up = newest.pose.p.normalized();
-    const Clone& prev = window_[window_.size() - 2];
-    std::fprintf(stderr, "lidar %.2f rows %d corr %d nis %.2f dz_prev %.4f dvup %.4f sig_vup %.4f dz_clone %.4f\n", std::fmod(t.tow(), 1000.0), res.rows,
-                 res.correspondences, res.nis, (newest.pose.p - prev.pose.p).dot(up), state.dx().segment<3>(b->start + 3).dot(up),
-                 std::sqrt(up.dot(state.P().block<3, 3>(b->start + 3, b->start + 3) * up)),
-                 state.dx().segment<3>(state.column({kBlockLidarClone, newest.id}) + 3).dot(up));
-  }
   res.outcome = res.update == UpdateOutcome::Applied ? LidarFrameResult::Outcome::Applied : LidarFrameResult::Outcome::Rejected;
   return res;
 }

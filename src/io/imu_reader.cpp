@@ -342,7 +342,11 @@ struct ImuReader::Impl {
   void deliver(const Sample& s, double dt, bool first, ImuRecord& out) {
     out.t = s.t;
     out.dt = dt;
-    const double scale = !first && s.own_dt > 0.0 && s.own_dt != dt ? dt / s.own_dt : 1.0;
+    // An increment after a gap holds one sample interval of motion (the sensor's samples in the gap are
+    // lost), not the whole gap: its own interval is the nominal one, and the scaling below bridges the gap
+    // at the sample's rate (was: the increment of 5 ms taken for 0.3 s, a 2.9 m/s vertical jump).
+    const double own_dt = s.own_dt > gap_s && opt.rate_hz > 0.0 ? 1.0 / opt.rate_hz : s.own_dt;
+    const double scale = !first && own_dt > 0.0 && own_dt != dt ? dt / own_dt : 1.0;
     out.dv_b = accel_incr ? Eigen::Vector3d(s.a * scale) : Eigen::Vector3d(s.a * dt);
     out.dtheta_b = gyro_incr ? Eigen::Vector3d(s.g * scale) : Eigen::Vector3d(s.g * dt);
     out.after_gap = !first && dt > gap_s;

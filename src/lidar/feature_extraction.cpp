@@ -28,6 +28,7 @@ void FeatureOptions::load(Config& cfg) {
   cfg.get("lidar.features.edge_curvature_min_m2", edge_curvature_min, 0.0);
   cfg.get("lidar.features.plane_curvature_max_m2", plane_curvature_max, 0.0);
   cfg.get("lidar.features.max_edges", max_edges, 0);
+  cfg.get("lidar.features.silhouette_edges", silhouette_edges);
   cfg.get("lidar.features.max_planes", max_planes, 0);
   cfg.get("lidar.features.dense_edges_per_sector", dense_edges_per_sector, 0, 10000);
   cfg.get("lidar.features.dense_voxel_m", dense_voxel_m, 0.0);
@@ -147,8 +148,10 @@ void extract_features(const std::vector<PointXYZIRT>& points, int rings, const F
         for (int j = std::max(0, i - w + 1); j <= std::min(n - 1, i + w); ++j) s.flag[j] |= 1;
       } else if (d1 - d2 > kOcclusionJumpM) {
         for (int j = std::max(0, i - w); j <= i; ++j) s.flag[j] |= 1;
+        for (int j = i + 1; j <= std::min(n - 1, i + 1 + w); ++j) s.flag[j] |= 16;  // near side: a silhouette
       } else if (d2 - d1 > kOcclusionJumpM) {
         for (int j = i + 1; j <= std::min(n - 1, i + 1 + w); ++j) s.flag[j] |= 1;
+        for (int j = std::max(0, i - w); j <= i; ++j) s.flag[j] |= 16;
       }
     }
     for (int i = 1; i + 1 < n; ++i) {
@@ -177,7 +180,7 @@ void extract_features(const std::vector<PointXYZIRT>& points, int rings, const F
       // Edges: the sharpest candidates above the threshold, suppressing the window around each.
       cand.clear();
       for (int i = sb; i < se; ++i)
-        if (!(s.flag[i] & 3) && s.curv[i] > opt.edge_curvature_min) cand.push_back(i);
+        if (!(s.flag[i] & 3) && (opt.silhouette_edges || !(s.flag[i] & 16)) && s.curv[i] > opt.edge_curvature_min) cand.push_back(i);
       std::sort(cand.begin(), cand.end(), [&](int a, int c) { return s.curv[a] > s.curv[c] || (s.curv[a] == s.curv[c] && a < c); });
       const int n_dense = std::min<int>(static_cast<int>(cand.size()), opt.dense_edges_per_sector);
       for (int k = 0; k < n_dense; ++k) out->edges_dense.push_back(s.xyz[cand[k]].cast<double>());

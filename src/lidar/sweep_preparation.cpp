@@ -175,6 +175,8 @@ void deskew(std::vector<PointXYZIRT>& points, const SweepMotion& m) {
     if (!(m.t_s[k] > m.t_s[k - 1])) throw Error("deskew: SweepMotion times must increase");
   std::vector<Eigen::Quaterniond> q(n);
   for (std::size_t k = 0; k < n; ++k) q[k] = Eigen::Quaterniond(m.R_ref_l[k]).normalized();
+  std::vector<char> small(n, 0);
+  for (std::size_t k = 0; k + 1 < n; ++k) small[k] = q[k].angularDistance(q[k + 1]) < 0.01;  // [rad]
   std::size_t seg = 0;
   for (auto& pt : points) {
     const double t = std::isfinite(pt.time) ? double(pt.time) : m.t_s.front();
@@ -190,7 +192,11 @@ void deskew(std::vector<PointXYZIRT>& points, const SweepMotion& m) {
       if (!(m.t_s[seg] <= t && t < m.t_s[seg + 1]))
         seg = static_cast<std::size_t>(std::upper_bound(m.t_s.begin(), m.t_s.end(), t) - m.t_s.begin()) - 1;
       const double a = (t - m.t_s[seg]) / (m.t_s[seg + 1] - m.t_s[seg]);
-      R = q[seg].slerp(a, q[seg + 1]).toRotationMatrix();
+      // Between IMU samples the attitude changes by well under a degree: the linear blend of the two
+      // matrices is the slerp to second order in the angle (1e-7 at 0.05 deg), without a sin / acos per
+      // point; larger steps take the slerp.
+      if (small[seg]) R = (1.0 - a) * m.R_ref_l[seg] + a * m.R_ref_l[seg + 1];
+      else R = q[seg].slerp(a, q[seg + 1]).toRotationMatrix();
       p = (1 - a) * m.p_ref_l[seg] + a * m.p_ref_l[seg + 1];
     }
     const Eigen::Vector3d x = R * Eigen::Vector3d(pt.x, pt.y, pt.z) + p;

@@ -12,7 +12,10 @@
 // Update of frame j (the newest clone) against each older clone i:
 // 1. each edge feature of j carried into i (point_in_frame) and matched to a line of i's edges, each
 //    plane feature to a plane of i's plane points (FeatureFrame);
-// 2. a chi-square gate per correspondence on its own innovation (rows against H P H' + R over the two
+// 2. outliers out: per pair and kind, residuals beyond robust_k times their robust spread (median
+//    absolute residual) are dropped (a car driving beside the vehicle moves by decimetres between
+//    frames: within the configured 0.2 m noise, far outside the static scene's centimetres); then a
+//    chi-square gate per correspondence on its own innovation (rows against H P H' + R over the two
 //    clones), noise sigma_line_m (each of the 2 rows) / sigma_plane_m;
 // 3. compression: the rows of a pair depend on the relative pose only (H_i = -H_j M exactly), so the
 //    whitened rows are replaced without loss by at most 6 rows along the eigenvectors of H_j' H_j
@@ -42,11 +45,19 @@ class Config;
 
 struct LidarUpdateOptions {
   bool enabled = true;             // lidar.update.enabled: false = clones kept, no update (ablation)
-  bool use_lines = true;           // lidar.update.use_lines
+  // lidar.update.use_lines: off by default. On the simulated streets the edge features (corners of
+  // parked and moving vehicles, poles) bias the relative motion: with lines, gil was worse than ppp_ins
+  // on partly_blocked / difficult seed 1 (E RMSE 0.87 vs 0.39 m, 5.4 vs 1.2 m) and on a 40 s test
+  // drive; without, neutral (README, GIL section). Kept for ablations and scenes with good corners.
+  bool use_lines = false;
   bool use_planes = true;          // lidar.update.use_planes
   int window_size = 4;             // lidar.update.window_size: clones in the window (GIL Table 2)
   double sigma_line_m = 0.1;       // lidar.update.sigma_line_m: per row of the point-to-line residual
   double sigma_plane_m = 0.2;      // lidar.update.sigma_plane_m
+  // lidar.update.robust_k: a correspondence whose residual exceeds robust_k times the frame's robust
+  // spread (1.4826 x the median absolute residual of its kind, per pair) is an outlier (moving vehicles
+  // and people, wrong matches), whatever the configured noise says; 0 = off.
+  double robust_k = 3.0;
   double correspondence_probability = 0.99;  // lidar.update.correspondence_gate_probability
   double frame_probability = 0.999;          // lidar.update.frame_gate_probability
   int min_correspondences = 20;    // lidar.update.min_correspondences: per pair
@@ -64,7 +75,8 @@ struct LidarUpdateOptions {
 struct LidarFrameResult {
   enum class Outcome { Applied, FirstFrame, NoCorrespondences, Rejected, NoRoom, Disabled } outcome = Outcome::FirstFrame;
   int correspondences = 0;          // matched and inside the per-correspondence gate
-  int gated = 0;                    // matched but outside the gate
+  int gated = 0;                    // matched but outside the chi-square gate
+  int outliers = 0;                 // matched but beyond the robust spread
   int unmatched = 0;
   int rows = 0;                     // compressed rows of the update
   int degenerate_directions = 0;    // dropped directions over the pairs
@@ -116,6 +128,13 @@ class LidarUpdater {
   std::vector<Eigen::Matrix<double, 1, 12>> rows_H_;  // [H_i | H_j] per compressed row
   std::vector<double> rows_r_;
   std::vector<int> rows_pair_;                        // index of the older clone in window_
+  struct Candidate {
+    Eigen::Vector2d r;                  // innovation (rows: 2 for a line, 1 for a plane)
+    Eigen::Matrix<double, 2, 6> Hi, Hj;
+    int rows = 1;
+  };
+  std::vector<Candidate> cand_;
+  std::vector<double> abs_r_;
   Measurement meas_;
   Eigen::MatrixXd J_clone_, Q_clone_;
   ChiSquareGate gate_corr_, gate_frame_;

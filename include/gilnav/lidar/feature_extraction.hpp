@@ -28,6 +28,12 @@ struct FeatureOptions {
   // The frame's side of the matching (LOAM's "less sharp" / "less flat" points, FeatureCloud::*_dense):
   // per sector up to dense_edges_per_sector points with c > edge_curvature_min, and every selectable
   // point with c < plane_curvature_max thinned to one per dense_voxel_m voxel. 0 = none.
+  // Edges on the near side of a depth jump (the outline of a pole, a trunk, a car against what lies
+  // behind) are where the beam grazes a curved surface: the points slide round it as the sensor moves,
+  // and the lines they give are off by a fraction of its radius in the direction of motion, which biased
+  // the heading of the LiDAR odometry by tenths of a degree per minute. Off: only creases (corners,
+  // where both sides are surfaces) are edges.
+  bool silhouette_edges = false;
   int dense_edges_per_sector = 10;
   double dense_voxel_m = 0.3;
   // Keys lidar.features.<field> (config/default.yaml); the curvature thresholds as
