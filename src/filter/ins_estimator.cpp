@@ -484,6 +484,17 @@ EstimatorStats InsEstimator::stats() const {
   s.solutions = solutions_;
   for (const auto& kv : sat_sum_) s.mean_sats_per_system[kv.first] = gnss_solutions_ ? kv.second / gnss_solutions_ : 0.0;
   s.warnings = warnings_;
+  if (frame_count_ > 0) {
+    s.timing_ms["lidar_frame_mean_ms"] = frame_ms_sum_ / frame_count_;
+    const int want = static_cast<int>(std::ceil(0.99 * frame_count_));
+    int acc = 0;
+    for (size_t b = 0; b < frame_ms_hist_.size(); ++b)
+      if ((acc += frame_ms_hist_[b]) >= want) {
+        s.timing_ms["lidar_frame_p99_ms"] = 0.1 * static_cast<double>(b + 1);  // upper edge of the bin
+        break;
+      }
+    s.timing_ms["lidar_frames"] = frame_count_;
+  }
   if (ppp_) s.warnings.insert(s.warnings.end(), ppp_->warnings().begin(), ppp_->warnings().end());
   return s;
 }

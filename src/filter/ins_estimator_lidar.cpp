@@ -1,6 +1,7 @@
 // InsEstimator's LiDAR part (modes gil, lio): sweep intake, de-skew with the INS poses, features, the
 // clone window update (LidarUpdater).
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <utility>
 
@@ -92,6 +93,17 @@ bool InsEstimator::sweep_motion(const LidarSweep& sweep) {
 }
 
 void InsEstimator::apply_lidar(const LidarSweep& sweep) {
+  const auto t_begin = std::chrono::steady_clock::now();
+  struct Timer {  // counts the frame's time on every way out
+    InsEstimator& e;
+    std::chrono::steady_clock::time_point t0;
+    ~Timer() {
+      const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      e.frame_ms_sum_ += ms;
+      ++e.frame_count_;
+      ++e.frame_ms_hist_[static_cast<size_t>(std::min(1000.0, std::floor(ms * 10.0)))];
+    }
+  } timer{*this, t_begin};
   if (heading_unknown_) {
     record_skip("lidar", "heading not yet known");
     return;

@@ -196,6 +196,7 @@ void Replay::finish_summary() {
     sum.epoch_failures = st.epoch_failures;
     for (const auto& kv : st.input_rejections) sum.input_rejections[kv.first] += kv.second;
     sum.mean_sats_per_system = st.mean_sats_per_system;
+    sum.timing_ms = st.timing_ms;
     sum.epochs_solved = ins ? 0 : st.solutions;
     if (ins)
       for (const auto& kv : st.updaters)

@@ -12,6 +12,7 @@ void write_run_summary(const std::string& path, const RunSummary& s) {
   j["epochs_solved"] = s.epochs_solved;
   j["epochs_skipped"] = s.epochs_skipped;
   j["satellites_used_per_system"] = s.mean_sats_per_system;
+  j["timing_ms"] = s.timing_ms;
   j["rejections"] = s.rejections;
   j["epoch_failures"] = s.epoch_failures;
   j["warnings_total"] = s.warnings_total;

@@ -55,6 +55,9 @@ struct EstimatorStats {
   std::map<std::string, int> input_rejections;      // measurement records not used, by reason
   std::map<std::string, int> epoch_failures;        // epochs without a solution, by reason
   std::map<std::string, double> mean_sats_per_system;  // satellites used per solved epoch
+  // Processing times [ms] of the heavier steps, e.g. "lidar_frame_mean_ms", "lidar_frame_p99_ms" (one
+  // LiDAR frame: preparation, de-skew, features, correspondences, update).
+  std::map<std::string, double> timing_ms;
   int solutions = 0;                                // published
   std::vector<std::string> warnings;
 };

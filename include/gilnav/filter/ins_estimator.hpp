@@ -197,6 +197,10 @@ class InsEstimator final : public Estimator {
   std::vector<PointXYZIRT> sweep_points_;  // work buffers (capacity kept)
   LidarSweep scratch_sweep_;
   long lidar_correspondences_ = 0, lidar_gated_ = 0;
+  // Time per LiDAR frame: a histogram of 0.1 ms bins up to 100 ms (memory fixed), the sum and count.
+  std::vector<int> frame_ms_hist_ = std::vector<int>(1001, 0);
+  double frame_ms_sum_ = 0.0;
+  int frame_count_ = 0;
   SweepMotion motion_;
   FeatureCloud features_;
   std::unique_ptr<DopplerUpdater> doppler_;  // ppp_ins with doppler.enabled

@@ -18,6 +18,7 @@ struct RunSummary {
   int epochs_solved = 0;   // with a position written
   int epochs_skipped = 0;  // outside the span / interval, events, duplicates, backwards
   std::map<std::string, double> mean_sats_per_system;  // "G": mean satellites used per solved epoch
+  std::map<std::string, double> timing_ms;             // the estimator's step timings (EstimatorStats::timing_ms)
   std::map<std::string, int> rejections;               // reason -> count (observations)
   std::map<std::string, int> epoch_failures;           // reason -> count (epochs without a solution)
   std::vector<std::string> warnings;                   // reader and product warnings (first 200)
