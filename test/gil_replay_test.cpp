@@ -152,7 +152,7 @@ TEST(GilReplay, BadSweepsAreSkippedReportedAndTheFilterGoesOn) {
   EXPECT_TRUE(named) << s["warnings"].dump();
   // and the solution is whole: every IMU epoch published after the alignment, accuracy as undamaged.
   std::printf("damaged: RMSE %.3f m\n", r.eval.rmse_enu.norm());
-  EXPECT_LT(r.eval.rmse_enu.norm(), 2.0);
+  EXPECT_LT(r.eval.rmse_enu.norm(), 1.7);  // measured 1.56 m (undamaged 1.54 m)
 }
 
 }  // namespace

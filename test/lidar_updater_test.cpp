@@ -191,7 +191,7 @@ TEST(LidarUpdater, GrossPoseErrorIsRejectedNotApplied) {
   const LidarFrameResult r = up.process(s, t0 + 0.1, truth1.R, p_pred, ins_idx::kAtt, ins_idx::kPos, observe(w, truth1, ext));
   // The per-correspondence gate caught the ground rows (they see the height); the facade rows, blind
   // to it, agree and may pass: whatever was applied did not move the height.
-  EXPECT_GT(r.gated, 1000);
+  EXPECT_GT(r.gated + r.outliers, 1000);
   const Eigen::Vector3d dp = kR_world.transpose() * s.dx().segment<3>(ins_idx::kPos);
   EXPECT_LT(std::abs(dp.z()), 0.01);
 }

@@ -23,7 +23,8 @@ constexpr size_t kMaxWarnings = 500;
 // Error states: INS (21 with scale factors), clocks, drift, wet delay, gradients, ambiguities, and the
 // LiDAR clones (6 each, one more than the window while the newest is added).
 int capacity_for(const InsEstimatorOptions& o) {
-  return ins_idx::kWithScale + kNumGnssSystems + 1 + 1 + 2 + o.filter.max_ambiguities + 6 * (o.lidar_update.window_size + 1);
+  const bool lidar = o.mode == "gil" || o.mode == "lio";
+  return ins_idx::kWithScale + kNumGnssSystems + 1 + 1 + 2 + o.filter.max_ambiguities + (lidar ? 6 * (o.lidar_update.window_size + 1) : 0);
 }
 constexpr size_t kPoseHistory = 512;  // IMU poses kept for the de-skew (2.5 s at 200 Hz)
 

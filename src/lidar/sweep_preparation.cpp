@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "gilnav/core/error.hpp"
+#include "gilnav/core/rotation.hpp"
 
 namespace gilnav {
 namespace {
@@ -176,7 +177,11 @@ void deskew(std::vector<PointXYZIRT>& points, const SweepMotion& m) {
   std::vector<Eigen::Quaterniond> q(n);
   for (std::size_t k = 0; k < n; ++k) q[k] = Eigen::Quaterniond(m.R_ref_l[k]).normalized();
   std::vector<char> small(n, 0);
-  for (std::size_t k = 0; k + 1 < n; ++k) small[k] = q[k].angularDistance(q[k + 1]) < 0.01;  // [rad]
+  std::vector<Eigen::Matrix3d> W(n, Eigen::Matrix3d::Zero());  // skew(log(R_k' R_k+1)) per segment
+  for (std::size_t k = 0; k + 1 < n; ++k) {
+    small[k] = q[k].angularDistance(q[k + 1]) < 0.05;  // [rad]
+    if (small[k]) W[k] = skew(so3_log(m.R_ref_l[k].transpose() * m.R_ref_l[k + 1]));
+  }
   std::size_t seg = 0;
   for (auto& pt : points) {
     const double t = std::isfinite(pt.time) ? double(pt.time) : m.t_s.front();
@@ -192,10 +197,13 @@ void deskew(std::vector<PointXYZIRT>& points, const SweepMotion& m) {
       if (!(m.t_s[seg] <= t && t < m.t_s[seg + 1]))
         seg = static_cast<std::size_t>(std::upper_bound(m.t_s.begin(), m.t_s.end(), t) - m.t_s.begin()) - 1;
       const double a = (t - m.t_s[seg]) / (m.t_s[seg + 1] - m.t_s[seg]);
-      // Between IMU samples the attitude changes by well under a degree: the linear blend of the two
-      // matrices is the slerp to second order in the angle (1e-7 at 0.05 deg), without a sin / acos per
-      // point; larger steps take the slerp.
-      if (small[seg]) R = (1.0 - a) * m.R_ref_l[seg] + a * m.R_ref_l[seg + 1];
+      // Between IMU samples the attitude changes by well under a degree: R_k exp(a W) to second order
+      // in the angle (third-order error: 2e-8 rad at 0.3 deg), without a sin / acos per point; larger
+      // steps take the slerp.
+      if (small[seg]) {
+        const Eigen::Matrix3d aW = a * W[seg];
+        R = m.R_ref_l[seg] * (Eigen::Matrix3d::Identity() + aW + 0.5 * aW * aW);
+      }
       else R = q[seg].slerp(a, q[seg + 1]).toRotationMatrix();
       p = (1 - a) * m.p_ref_l[seg] + a * m.p_ref_l[seg + 1];
     }
