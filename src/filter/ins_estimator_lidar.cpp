@@ -108,40 +108,35 @@ void InsEstimator::apply_lidar(const LidarSweep& sweep) {
     record_skip("lidar", "heading not yet known");
     return;
   }
-  sweep_points_.clear();
+  // The finite points into the work sweep (its buffer keeps its capacity), de-skewed there.
+  LidarSweep& work = work_sweep_;
+  work.points.clear();
   int bad = 0;
   for (const PointXYZIRT& p : sweep.points) {
-    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && std::isfinite(p.time)) sweep_points_.push_back(p);
+    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && std::isfinite(p.time)) work.points.push_back(p);
     else ++bad;
   }
   if (bad > 0) input_rejections_["lidar points with a non-finite value (dropped)"] += bad;
-  if (sweep_points_.empty()) {
+  if (work.points.empty()) {
     record_skip("lidar", "no finite point");
     return;
   }
-  LidarSweep& work = scratch_sweep_;
   work.t_start = sweep.t_start;
-  work.duration_s = sweep.duration_s;
   work.has_time = sweep.has_time;
   work.has_ring = sweep.has_ring;
-  work.points.swap(sweep_points_);
   const int rings = complete_ring_and_time(work, opt_.lidar_geometry);
   work.duration_s = sweep.duration_s;  // the reference time stays the announced sweep end
   if (!sweep_motion(work)) {
     record_skip("lidar", "no IMU poses around the sweep");
-    work.points.swap(sweep_points_);
     return;
   }
   deskew(work.points, motion_);
   extract_features(work.points, rings, opt_.features, &features_);
-  work.points.swap(sweep_points_);
   if (static_cast<int>(features_.edges.size() + features_.planes.size()) < opt_.min_features) {
     record_skip("lidar", "featureless sweep");
     return;
   }
   const LidarFrameResult r = lidar_->process(state_, nav_.t, nav_.R_e_b, nav_.p_ecef, ins_idx::kAtt, ins_idx::kPos, features_);
-  lidar_correspondences_ += r.correspondences;
-  lidar_gated_ += r.gated;
   if (r.outliers > 0) rejections_["lidar correspondences beyond the robust spread (moving objects, wrong matches)"] += r.outliers;
   if (r.gated > 0) rejections_["lidar correspondences outside the chi-square gate"] += r.gated;
   if (r.degenerate_pairs > 0) ++epoch_failures_["lidar frame degenerate (only the constrained directions updated)"];

@@ -77,8 +77,6 @@ bool LidarUpdater::accumulate_pair(const EkfState& state, const Clone& ci, const
   A_.setZero();
   B_.setZero();
   c_.setZero();
-  rr_ = 0.0;
-  m_ = 0;
   const int col_i = state.column({kBlockLidarClone, ci.id}), col_j = state.column({kBlockLidarClone, cj.id});
   if (col_i < 0 || col_j < 0) return false;
   Eigen::Matrix<double, 12, 12> P;
@@ -161,8 +159,6 @@ bool LidarUpdater::accumulate_pair(const EkfState& state, const Clone& ci, const
       A_.noalias() += Hj.transpose() * Hj;
       B_.noalias() += Hj.transpose() * Hi;
       c_.noalias() += Hj.transpose() * rw;
-      rr_ += rw.squaredNorm();
-      m_ += rows;
       ++used;
     }
   }
@@ -170,8 +166,7 @@ bool LidarUpdater::accumulate_pair(const EkfState& state, const Clone& ci, const
   return used >= opt_.min_correspondences;
 }
 
-int LidarUpdater::append_pair_rows(const Clone& ci, const Clone& cj, LidarFrameResult& res) {
-  (void)cj;
+int LidarUpdater::append_pair_rows(int pair, LidarFrameResult& res) {
   // Directions of the relative pose in comparable units: an attitude change as the displacement it
   // makes at degeneracy_length_m (H theta = (H / L) (theta L): the attitude columns divided by L).
   Eigen::Matrix<double, 6, 1> s;
@@ -182,8 +177,6 @@ int LidarUpdater::append_pair_rows(const Clone& ci, const Clone& cj, LidarFrameR
   const double lambda_min = std::max(1.0 / (opt_.degeneracy_sigma_m * opt_.degeneracy_sigma_m),
                                      opt_.degeneracy_ratio * es.eigenvalues().maxCoeff());
   int added = 0, dropped = 0;
-  const int pair = static_cast<int>(std::find_if(window_.begin(), window_.end(), [&](const Clone& c) { return c.id == ci.id; }) -
-                                    window_.begin());
   for (int k = 0; k < 6; ++k) {
     const double lambda = es.eigenvalues()(k);
     if (!(lambda > lambda_min) || !std::isfinite(lambda)) {
@@ -254,7 +247,7 @@ LidarFrameResult LidarUpdater::process(EkfState& state, const GpsTime& t, const 
   rows_pair_.clear();
   for (size_t k = 0; k + 1 < window_.size(); ++k) {
     ++res.pairs;
-    if (accumulate_pair(state, window_[k], newest, features, res)) append_pair_rows(window_[k], newest, res);
+    if (accumulate_pair(state, window_[k], newest, features, res)) append_pair_rows(static_cast<int>(k), res);
   }
   res.rows = static_cast<int>(rows_H_.size());
   if (res.rows == 0) {
@@ -262,19 +255,19 @@ LidarFrameResult LidarUpdater::process(EkfState& state, const GpsTime& t, const 
     return res;
   }
   // Blocks: the older clones with rows, then the newest.
-  std::vector<std::pair<BlockKey, int>> blocks;
-  std::vector<int> block_of_pair(window_.size(), -1);
+  blocks_.clear();
+  block_of_pair_.assign(window_.size(), -1);
   for (int p : rows_pair_)
-    if (block_of_pair[static_cast<size_t>(p)] < 0) {
-      block_of_pair[static_cast<size_t>(p)] = static_cast<int>(blocks.size());
-      blocks.push_back({{kBlockLidarClone, window_[static_cast<size_t>(p)].id}, 6});
+    if (block_of_pair_[static_cast<size_t>(p)] < 0) {
+      block_of_pair_[static_cast<size_t>(p)] = static_cast<int>(blocks_.size());
+      blocks_.push_back({{kBlockLidarClone, window_[static_cast<size_t>(p)].id}, 6});
     }
-  const int jb = static_cast<int>(blocks.size());
-  blocks.push_back({{kBlockLidarClone, newest.id}, 6});
-  meas_.resize(res.rows, blocks);
+  const int jb = static_cast<int>(blocks_.size());
+  blocks_.push_back({{kBlockLidarClone, newest.id}, 6});
+  meas_.resize(res.rows, blocks_);
   for (int r = 0; r < res.rows; ++r) {
     const size_t k = static_cast<size_t>(r);
-    meas_.H_block(block_of_pair[static_cast<size_t>(rows_pair_[k])]).row(r) = rows_H_[k].head<6>();
+    meas_.H_block(block_of_pair_[static_cast<size_t>(rows_pair_[k])]).row(r) = rows_H_[k].head<6>();
     meas_.H_block(jb).row(r) = rows_H_[k].tail<6>();
     meas_.residual()(r) = rows_r_[k];
   }

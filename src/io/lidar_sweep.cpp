@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "gilnav/core/error.hpp"
+#include "point_fields.hpp"
 
 namespace gilnav {
 namespace {
@@ -77,37 +78,10 @@ int ply_slot(const std::string& name) {
 }
 
 double ply_binary_value(const unsigned char* p, const PlyProp& pr, bool big_endian) {
-  unsigned char b[8];
-  for (int i = 0; i < pr.size; ++i) b[i] = big_endian ? p[pr.size - 1 - i] : p[i];
-  std::uint64_t v = 0;
-  for (int i = 0; i < pr.size; ++i) v |= static_cast<std::uint64_t>(b[i]) << (8 * i);
-  if (pr.kind == 'f') {
-    if (pr.size == 4) {
-      const auto u = static_cast<std::uint32_t>(v);
-      float x;
-      std::memcpy(&x, &u, 4);
-      return x;
-    }
-    double x;
-    std::memcpy(&x, &v, 8);
-    return x;
-  }
-  if (pr.kind == 'u') return static_cast<double>(v);
-  const int bits = 8 * pr.size;
-  return static_cast<double>(static_cast<std::int64_t>(v << (64 - bits)) >> (64 - bits));
+  return point_fields::decode(p, pr.size, pr.kind, big_endian);
 }
 
-void set_slot(PointXYZIRT& p, int slot, double v) {
-  switch (slot) {
-    case 0: p.x = static_cast<float>(v); break;
-    case 1: p.y = static_cast<float>(v); break;
-    case 2: p.z = static_cast<float>(v); break;
-    case 3: p.intensity = static_cast<float>(v); break;
-    case 4: p.ring = static_cast<std::uint16_t>(std::clamp(std::isfinite(v) ? v : 0.0, 0.0, 65535.0)); break;
-    case 5: p.time = static_cast<float>(v); break;
-    default: break;
-  }
-}
+using point_fields::assign;
 
 std::vector<PointXYZIRT> read_ply(const std::string& path, bool* has_ring, bool* has_time) {
   std::ifstream f(path, std::ios::binary);
@@ -211,7 +185,7 @@ std::vector<PointXYZIRT> read_ply(const std::string& path, bool* has_ring, bool*
         char* end = nullptr;
         const double v = std::strtod(tok.c_str(), &end);
         if (end == tok.c_str() || *end != '\0') throw ParseError(path, line_no, "bad number '" + tok + "'");
-        set_slot(out[k], p.slot, v);
+        assign(out[k], p.slot, v);
       }
     }
   } else {
@@ -226,7 +200,7 @@ std::vector<PointXYZIRT> read_ply(const std::string& path, bool* has_ring, bool*
     for (std::size_t k = 0; k < out.size(); ++k) {
       std::size_t off = k * record;
       for (const auto& p : props) {
-        if (p.slot >= 0) set_slot(out[k], p.slot, ply_binary_value(&buf[off], p, big));
+        if (p.slot >= 0) assign(out[k], p.slot, ply_binary_value(&buf[off], p, big));
         off += static_cast<std::size_t>(p.size);
       }
     }

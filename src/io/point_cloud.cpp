@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "gilnav/core/error.hpp"
+#include "point_fields.hpp"
 
 namespace gilnav {
 namespace {
@@ -32,38 +33,12 @@ struct Field {
   size_t offset = 0;
 };
 
-// Value of a binary field as double (little-endian).
+// Value of a binary field as double (little-endian; PCD TYPE F / I / U).
 double binary_value(const unsigned char* p, const Field& f) {
-  const std::uint64_t v = get_le(p, f.size);
-  if (f.type == 'F') {
-    if (f.size == 4) {
-      const auto u = static_cast<std::uint32_t>(v);
-      float x;
-      std::memcpy(&x, &u, 4);
-      return x;
-    }
-    double x;
-    std::memcpy(&x, &v, 8);
-    return x;
-  }
-  if (f.type == 'U') return static_cast<double>(v);
-  const int bits = 8 * f.size;  // 'I': sign-extend
-  const std::int64_t s = bits == 64 ? static_cast<std::int64_t>(v)
-                                    : static_cast<std::int64_t>(v << (64 - bits)) >> (64 - bits);
-  return static_cast<double>(s);
+  return point_fields::decode(p, f.size, f.type == 'F' ? 'f' : f.type == 'U' ? 'u' : 'i', false);
 }
 
-void assign(PointXYZIRT& p, int slot, double v) {
-  switch (slot) {
-    case 0: p.x = static_cast<float>(v); break;
-    case 1: p.y = static_cast<float>(v); break;
-    case 2: p.z = static_cast<float>(v); break;
-    case 3: p.intensity = static_cast<float>(v); break;
-    case 4: p.ring = static_cast<std::uint16_t>(v); break;
-    case 5: p.time = static_cast<float>(v); break;
-    default: break;
-  }
-}
+using point_fields::assign;
 
 int slot_of(const std::string& name) {
   static const char* names[] = {"x", "y", "z", "intensity", "ring", "time"};

@@ -174,10 +174,14 @@ void deskew(std::vector<PointXYZIRT>& points, const SweepMotion& m) {
   if (m.R_ref_l.size() != n || m.p_ref_l.size() != n) throw Error("deskew: SweepMotion vectors differ in length");
   for (std::size_t k = 1; k < n; ++k)
     if (!(m.t_s[k] > m.t_s[k - 1])) throw Error("deskew: SweepMotion times must increase");
-  std::vector<Eigen::Quaterniond> q(n);
+  // Per-segment work, kept between sweeps (no allocation per sweep once running).
+  thread_local std::vector<Eigen::Quaterniond> q;
+  thread_local std::vector<char> small;
+  thread_local std::vector<Eigen::Matrix3d> W;  // skew(log(R_k' R_k+1)) per segment
+  q.resize(n);
   for (std::size_t k = 0; k < n; ++k) q[k] = Eigen::Quaterniond(m.R_ref_l[k]).normalized();
-  std::vector<char> small(n, 0);
-  std::vector<Eigen::Matrix3d> W(n, Eigen::Matrix3d::Zero());  // skew(log(R_k' R_k+1)) per segment
+  small.assign(n, 0);
+  W.assign(n, Eigen::Matrix3d::Zero());
   for (std::size_t k = 0; k + 1 < n; ++k) {
     small[k] = q[k].angularDistance(q[k + 1]) < 0.05;  // [rad]
     if (small[k]) W[k] = skew(so3_log(m.R_ref_l[k].transpose() * m.R_ref_l[k + 1]));

@@ -194,9 +194,7 @@ class InsEstimator final : public Estimator {
   };
   std::vector<PoseSample> history_;  // ring buffer of the last IMU poses (de-skew)
   size_t history_next_ = 0, history_size_ = 0;
-  std::vector<PointXYZIRT> sweep_points_;  // work buffers (capacity kept)
-  LidarSweep scratch_sweep_;
-  long lidar_correspondences_ = 0, lidar_gated_ = 0;
+  LidarSweep work_sweep_;  // work buffers (capacity kept): the sweep being de-skewed, its motion, features
   // Time per LiDAR frame: a histogram of 0.1 ms bins up to 100 ms (memory fixed), the sum and count.
   std::vector<int> frame_ms_hist_ = std::vector<int>(1001, 0);
   double frame_ms_sum_ = 0.0;

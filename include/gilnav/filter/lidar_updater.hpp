@@ -113,7 +113,8 @@ class LidarUpdater {
   };
   // Accumulates one pair's whitened normal matrices; false when too few correspondences.
   bool accumulate_pair(const EkfState& state, const Clone& ci, const Clone& cj, const FeatureCloud& f, LidarFrameResult& res);
-  int append_pair_rows(const Clone& ci, const Clone& cj, LidarFrameResult& res);
+  // Compresses the accumulated pair (older clone window_[pair], the newest) into rows_*; returns their count.
+  int append_pair_rows(int pair, LidarFrameResult& res);
 
   LidarUpdateOptions opt_;
   Extrinsic ext_;
@@ -123,8 +124,6 @@ class LidarUpdater {
   // Work: per-pair accumulations, stacked rows.
   Eigen::Matrix<double, 6, 6> A_, B_;
   Eigen::Matrix<double, 6, 1> c_;
-  double rr_ = 0.0;
-  int m_ = 0;
   std::vector<Eigen::Matrix<double, 1, 12>> rows_H_;  // [H_i | H_j] per compressed row
   std::vector<double> rows_r_;
   std::vector<int> rows_pair_;                        // index of the older clone in window_
@@ -135,6 +134,8 @@ class LidarUpdater {
   };
   std::vector<Candidate> cand_;
   std::vector<double> abs_r_;
+  std::vector<std::pair<BlockKey, int>> blocks_;  // the update's blocks (capacity kept)
+  std::vector<int> block_of_pair_;
   Measurement meas_;
   Eigen::MatrixXd J_clone_, Q_clone_;
   ChiSquareGate gate_corr_, gate_frame_;
