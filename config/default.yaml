@@ -204,6 +204,38 @@ ppp:
   wind_up: true
   zwd_initial_sigma_m: 0.3
   zwd_noise_m_per_sqrt_h: 0.006
+rt:
+  buffer:
+    fix: 50
+    gnss: 50
+    imu: 4000
+    lidar: 2
+  deadline_ms:
+    fix: 100
+    gnss: 100
+    imu: 25
+    lidar: 100
+  delay_s:
+    fix: 0
+    gnss: 0
+    imu: 0
+    lidar: 0
+  faults:
+    jump_at_s: 0
+    jump_s: 0
+    jump_sensor: ""
+    late_delay_s: 0
+    late_from_s: 0
+    late_sensor: ""
+    late_to_s: 0
+    stop_after_s: 0
+    stop_sensor: ""
+  gap_report_s: 1
+  health_log: health.jsonl
+  health_period_s: 1
+  reorder_window_s: 0.01
+  silent_after_s: 2
+  speed: 1
 run:
   end_tow: -1
   end_week: -1

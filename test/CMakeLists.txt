@@ -20,3 +20,12 @@ target_compile_definitions(gilnav_tests PRIVATE
   GILNAV_CLI="$<TARGET_FILE:gilnav_cli>")
 add_dependencies(gilnav_tests gilnav_cli)
 gtest_discover_tests(gilnav_tests WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
+
+# The allocation counter replaces the global operator new: its own executable.
+add_executable(gilnav_alloc_tests alloc/rt_allocation_test.cpp)
+set_target_properties(gilnav_alloc_tests PROPERTIES ENABLE_EXPORTS ON)  # readable stacks for GILNAV_ALLOC_TRAP
+target_link_libraries(gilnav_alloc_tests PRIVATE gilnav GTest::gtest GTest::gtest_main)
+target_compile_options(gilnav_alloc_tests PRIVATE ${GILNAV_WARNINGS})
+target_compile_definitions(gilnav_alloc_tests PRIVATE GILNAV_CLI="$<TARGET_FILE:gilnav_cli>" GILNAV_SHARED_DATA="${GILNAV_SHARED_DATA}" GILNAV_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_dependencies(gilnav_alloc_tests gilnav_cli)
+gtest_discover_tests(gilnav_alloc_tests WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} DISCOVERY_TIMEOUT 60)

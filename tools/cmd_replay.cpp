@@ -4,9 +4,9 @@
 #include <system_error>
 
 #include "commands.hpp"
+#include "run_args.hpp"
 #include "gilnav/core/config.hpp"
 #include "gilnav/core/error.hpp"
-#include "gilnav/pipeline/dataset_input.hpp"
 #include "gilnav/pipeline/replay.hpp"
 #include "gilnav/pipeline/run_config.hpp"
 
@@ -14,33 +14,11 @@ namespace gilnav::cli {
 
 Action add_replay_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("replay", "Run an estimator (spp, ppp_static, ppp_kinematic, ppp_ins, lc_ins, ins_only) over recorded data");
-  auto file = std::make_shared<std::string>();
-  auto dataset = std::make_shared<std::string>();
-  auto mode = std::make_shared<std::string>();
-  auto out = std::make_shared<std::string>();
-  auto sets = std::make_shared<std::vector<std::string>>();
-  auto outages = std::make_shared<std::vector<std::string>>();
-  cmd->add_option("--config", *file, "YAML configuration (config/*.yaml); optional with --dataset (defaults)");
-  cmd->add_option("--dataset", *dataset, "Simulated dataset folder (gilnav sim --out): its manifest names the inputs");
-  cmd->add_option("--mode", *mode, "Estimator mode (same as --set run.mode=MODE)");
-  cmd->add_option("--set", *sets, "Override a key: --set run.mode=ppp_static (repeatable; wins over the file)");
-  cmd->add_option("--outage", *outages, "Cut all GNSS input in the GPST window TOW0:TOW1 [s of week] (repeatable; adds to run.outages)");
-  cmd->add_option("--out", *out, "Output folder (trajectory.csv, summary.json, config_used.yaml)")->required();
-  return [file, dataset, mode, out, sets, outages]() {
-    if (file->empty() && dataset->empty()) throw Error("give --config FILE, --dataset DIR, or both");
-    Config cfg = file->empty() ? Config() : Config::from_file(*file);
-    if (!dataset->empty()) apply_dataset(cfg, read_dataset_manifest(*dataset));
-    if (!mode->empty()) cfg.set("run.mode", *mode, "--mode");
-    for (const auto& s : *sets) cfg.set_override(s);
-    if (!outages->empty()) {
-      std::vector<std::string> all;
-      if (cfg.has("run.outages")) {
-        Config probe = cfg;
-        probe.get("run.outages", all);
-      }
-      all.insert(all.end(), outages->begin(), outages->end());
-      cfg.set("run.outages", all, "--outage");
-    }
+  auto a = std::make_shared<RunArgs>();
+  add_run_args(cmd, *a);
+  return [a]() {
+    Config cfg = build_run_config(*a);
+    const auto* out = &a->out;
     const RunConfig rc = RunConfig::load(cfg);
     RunSummary s;
     try {

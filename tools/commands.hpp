@@ -17,6 +17,7 @@ Action add_sim_command(CLI::App& app);
 Action add_obsstats_command(CLI::App& app);
 Action add_register_command(CLI::App& app);
 Action add_lidarstats_command(CLI::App& app);
+Action add_rt_command(CLI::App& app);
 
 // A path to an existing scenario file, or the name of a shipped one (cmd_sim.cpp); throws Error.
 std::string resolve_scenario(const std::string& arg);

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   actions["obsstats"] = gilnav::cli::add_obsstats_command(app);
   actions["register"] = gilnav::cli::add_register_command(app);
   actions["lidarstats"] = gilnav::cli::add_lidarstats_command(app);
+  actions["rt"] = gilnav::cli::add_rt_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -98,6 +98,7 @@ RunConfig RunConfig::load(Config& cfg) {
   rc.lc.load(cfg);
   rc.vehicle.load(cfg);
   rc.imu.load(cfg);
+  rc.rt.load(cfg);
   cfg.get_positive("doppler.velocity_sigma_m_s", rc.doppler.doppler_sigma_m_s);
   cfg.get_positive("doppler.outlier_sigma_factor", rc.doppler.outlier_sigma_factor);
   rc.doppler.elevation_mask_deg = rc.spp.elevation_mask_deg;

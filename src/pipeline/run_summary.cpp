@@ -40,6 +40,34 @@ void write_run_summary(const std::string& path, const RunSummary& s) {
   j["outage_dropped"] = s.outage_dropped;
   j["data_duration_s"] = s.data_duration_s;
   j["realtime_factor"] = s.realtime_factor;
+  if (s.realtime) {
+    const RtReport& r = *s.realtime;
+    nlohmann::json rt;
+    rt["speed"] = r.speed;
+    rt["stopped_by_signal"] = r.stopped_by_signal;
+    rt["estimator_errors"] = r.estimator_errors;
+    rt["health_lines"] = r.health_lines;
+    rt["peak_rss_mb"] = r.peak_rss_mb;
+    nlohmann::json sensors = nlohmann::json::object();
+    for (const auto& kv : r.sensors) {
+      const RtSensorReport& q = kv.second;
+      sensors[kv.first] = {{"received", q.received},
+                           {"fed", q.fed},
+                           {"dropped", q.dropped},
+                           {"late", q.late},
+                           {"time_back", q.time_back},
+                           {"gaps", q.gaps},
+                           {"deadline_misses", q.deadline_misses},
+                           {"producer_waits", q.producer_waits},
+                           {"buffer_capacity", q.buffer_capacity},
+                           {"buffer_max_fill", q.buffer_max_fill},
+                           {"deadline_ms", q.deadline_ms},
+                           {"latency_ms", {{"p50", q.latency_p50_ms}, {"p99", q.latency_p99_ms}, {"max", q.latency_max_ms}}},
+                           {"silent_at_end", q.silent_at_end}};
+    }
+    rt["sensors"] = sensors;
+    j["realtime"] = rt;
+  }
   j["error"] = s.error.empty() ? nlohmann::json(nullptr) : nlohmann::json(s.error);
   // Any text may carry bytes of a damaged input file (warnings quote fields; paths, header fields):
   // replacing invalid UTF-8 here covers every string at once, where sanitising at each place that

@@ -20,6 +20,7 @@
 #include "gilnav/ins/ins_options.hpp"
 #include "gilnav/io/imu_reader.hpp"
 #include "gilnav/lidar/feature_frame.hpp"
+#include "gilnav/pipeline/rt_options.hpp"
 
 namespace gilnav {
 
@@ -105,6 +106,7 @@ struct RunConfig {
   DopplerUpdateOptions doppler_update;
   ImuInputOptions imu;
   LidarRunOptions lidar;
+  RtOptions rt;  // gilnav rt
 
   // Reads every module's section and rejects unknown keys. Throws ConfigError naming key and file:line.
   static RunConfig load(Config& cfg);

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <map>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -11,6 +12,30 @@
 #include "gilnav/filter/estimator.hpp"
 
 namespace gilnav {
+
+// What the real-time loop (`gilnav rt`) saw, per sensor.
+struct RtSensorReport {
+  long received = 0;         // measurements that reached the loop's buffer
+  long fed = 0;              // given to the estimator
+  long dropped = 0;          // LiDAR frames dropped when the buffer was full (oldest first)
+  long late = 0;             // older than the filter time when taken (rejected)
+  long time_back = 0;        // stamps that went back against the sensor's previous one
+  long gaps = 0;             // steps beyond rt.gap_report_s
+  long deadline_misses = 0;  // arrival -> processed beyond the sensor's deadline
+  long producer_waits = 0;   // a full buffer made the sensor wait (IMU, GNSS: never dropped)
+  int buffer_capacity = 0, buffer_max_fill = 0;
+  double deadline_ms = 0.0;
+  double latency_p50_ms = 0.0, latency_p99_ms = 0.0, latency_max_ms = 0.0;  // arrival -> processed
+  bool silent_at_end = false;  // no data for rt.silent_after_s before the run ended
+};
+struct RtReport {
+  double speed = 0.0;  // 0: as fast as possible
+  bool stopped_by_signal = false;
+  long estimator_errors = 0;  // exceptions caught around a feed (the loop went on)
+  long health_lines = 0;
+  double peak_rss_mb = 0.0;
+  std::map<std::string, RtSensorReport> sensors;
+};
 
 struct RunSummary {
   std::string mode;
@@ -36,6 +61,7 @@ struct RunSummary {
   double data_duration_s = 0.0;  // span of the solutions
   double realtime_factor = 0.0;  // data_duration_s / wall_time_s
   std::string error;             // what stopped the run early (empty: it ran to the end)
+  std::optional<RtReport> realtime;  // `gilnav rt` only
 };
 
 // Writes summary.json ("error": null for a run that ran to the end). Text that is not valid UTF-8 (a byte
