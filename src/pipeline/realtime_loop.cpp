@@ -231,7 +231,7 @@ struct RtLoop {
     const bool back = c.last_taken && stamp < *c.last_taken;
     if (back) ++q.time_back;
     else if (c.last_taken && stamp - *c.last_taken > std::max(sh.opt.gap_report_s, 10.0 * c.min_spacing_s)) ++q.gaps;
-    if (!back) c.last_taken = stamp;
+    c.last_taken = stamp;
     if (filter_time && stamp < *filter_time) {
       ++q.late;
       if (hooks && hooks->after_step) hooks->after_step(stamp, c.sensor());
