@@ -5,6 +5,7 @@
 // while the filter goes on; SIGINT leaves complete files. Plus the ring buffer itself.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -66,6 +67,17 @@ double max_position_difference(const Trajectory& a, const Trajectory& b) {
     m = std::max(m, (a.epochs[i].p_ecef - b.epochs[i].p_ecef).norm());
   }
   return m;
+}
+
+// Resident memory [MB] the health lines report: growth from the second line to the largest.
+double rss_growth_mb(const fs::path& out) {
+  std::ifstream h(out / "health.jsonl");
+  std::string line;
+  std::vector<double> r;
+  while (std::getline(h, line)) r.push_back(nlohmann::json::parse(line)["rss_mb"].get<double>());
+  EXPECT_GE(r.size(), 3u);
+  if (r.size() < 3) return 0.0;
+  return *std::max_element(r.begin() + 1, r.end()) - r[1];
 }
 
 bool all_finite(const Trajectory& t) {
@@ -192,6 +204,7 @@ TEST(Realtime, BurstOfLateGnssEpochsRejectedAndCounted) {
   EXPECT_TRUE(test::any_contains(rt.summary["warnings"].get<std::vector<std::string>>(), "rejected as late"));
   EXPECT_GT(rt.summary["updates"]["ppp"]["applied"].get<int>(), 15);  // applied again after the burst
   EXPECT_TRUE(all_finite(rt.traj));
+  EXPECT_LT(rss_growth_mb(rt.out), 1.0);  // measured 0.1 MB
 }
 
 TEST(Realtime, ClockJumpsAreReportedAndNothingBreaks) {
@@ -208,6 +221,7 @@ TEST(Realtime, ClockJumpsAreReportedAndNothingBreaks) {
   EXPECT_GE(sensor(fwd, "gnss")["late"].get<long>(), 1);
   ASSERT_FALSE(fwd.traj.epochs.empty());
   EXPECT_TRUE(all_finite(fwd.traj));
+  EXPECT_LT(rss_growth_mb(fwd.out), 1.0);  // measured 0.1 MB
 }
 
 TEST(Realtime, SigintLeavesCompleteFiles) {
