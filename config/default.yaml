@@ -155,6 +155,14 @@ nhc:
   vertical_sigma_m_s: 0.1
 output:
   interval_s: 0
+  kml_interval_s: 1
+  nmea: []
+  nmea_rate_hz: 1
+  nmea_sentences: [GGA, RMC, GST, VTG]
+  nmea_talker: GN
+  nmea_tcp_max_clients: 4
+  nmea_tcp_stall_s: 5
+  pos_time: calendar
   status_hold_s: 1.5
   trajectory_formats: [tum]
   update_log: false

@@ -20,13 +20,16 @@ Action add_replay_command(CLI::App& app) {
   auto out = std::make_shared<std::string>();
   auto sets = std::make_shared<std::vector<std::string>>();
   auto outages = std::make_shared<std::vector<std::string>>();
+  auto nmea = std::make_shared<std::vector<std::string>>();
   cmd->add_option("--config", *file, "YAML configuration (config/*.yaml); optional with --dataset (defaults)");
   cmd->add_option("--dataset", *dataset, "Simulated dataset folder (gilnav sim --out): its manifest names the inputs");
   cmd->add_option("--mode", *mode, "Estimator mode (same as --set run.mode=MODE)");
   cmd->add_option("--set", *sets, "Override a key: --set run.mode=ppp_static (repeatable; wins over the file)");
   cmd->add_option("--outage", *outages, "Cut all GNSS input in the GPST window TOW0:TOW1 [s of week] (repeatable; adds to run.outages)");
+  cmd->add_option("--nmea", *nmea,
+                  "NMEA 0183 output: file:PATH, tcp:PORT, tcp:HOST:PORT, udp:HOST:PORT or - (repeatable; adds to output.nmea)");
   cmd->add_option("--out", *out, "Output folder (trajectory.csv, summary.json, config_used.yaml)")->required();
-  return [file, dataset, mode, out, sets, outages]() {
+  return [file, dataset, mode, out, sets, outages, nmea]() {
     if (file->empty() && dataset->empty()) throw Error("give --config FILE, --dataset DIR, or both");
     Config cfg = file->empty() ? Config() : Config::from_file(*file);
     if (!dataset->empty()) apply_dataset(cfg, read_dataset_manifest(*dataset));
@@ -40,6 +43,15 @@ Action add_replay_command(CLI::App& app) {
       }
       all.insert(all.end(), outages->begin(), outages->end());
       cfg.set("run.outages", all, "--outage");
+    }
+    if (!nmea->empty()) {
+      std::vector<std::string> all;
+      if (cfg.has("output.nmea")) {
+        Config probe = cfg;
+        probe.get("output.nmea", all);
+      }
+      all.insert(all.end(), nmea->begin(), nmea->end());
+      cfg.set("output.nmea", all, "--nmea");
     }
     const RunConfig rc = RunConfig::load(cfg);
     RunSummary s;

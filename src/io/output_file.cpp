@@ -41,6 +41,12 @@ void OutputFile::write(std::string_view text) {
   if (std::fwrite(text.data(), 1, text.size(), f_) != text.size()) fail(errno);
 }
 
+void OutputFile::flush() {
+  if (!f_) throw Error("write to '" + path_ + "' after it was closed");
+  errno = 0;
+  if (std::fflush(f_) != 0) fail(errno);
+}
+
 void OutputFile::close() {
   if (!f_) return;
   errno = 0;

@@ -17,28 +17,12 @@
 #include "gilnav/pipeline/gnss_products.hpp"
 #include "gilnav/pipeline/measurement_sources.hpp"
 #include "gilnav/pipeline/run_config.hpp"
+#include "gilnav/pipeline/solution_outputs.hpp"
 
 namespace gilnav {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-// Publishes to every trajectory writer; remembers the span.
-class WriterSink final : public SolutionSink {
- public:
-  void publish(const TrajectoryEpoch& e) override {
-    for (auto& w : writers) w->write(e);
-    if (!first) first = e.t;
-    last = e.t;
-    ++rows;
-  }
-  void close() {
-    for (auto& w : writers) w->close();
-  }
-  std::vector<std::unique_ptr<TrajectoryStreamWriter>> writers;
-  std::optional<GpsTime> first, last;
-  int rows = 0;
-};
 
 // updates.csv: one line per update (output.update_log).
 class UpdateLog final : public UpdateListener {
@@ -68,7 +52,7 @@ struct Replay {
   GnssObsSource* obs_source = nullptr;
   ImuSource* imu_source = nullptr;
   std::unique_ptr<Estimator> est;
-  WriterSink sink;
+  std::unique_ptr<SolutionOutputs> sink;  // every output of the run
   std::unique_ptr<UpdateLog> update_log;
 
   Replay(const RunConfig& c, const std::string& dir) : cfg(c), out_dir(dir) { outages.tow = c.run.outages; }
@@ -136,15 +120,8 @@ void Replay::open_writers() {
   TrajectoryColumns cols;
   cols.velocity = cols.sd_velocity = est->publishes_velocity();
   cols.attitude = cols.sd_attitude = est->publishes_attitude();
-  sink.writers.push_back(std::make_unique<TrajectoryStreamWriter>(out_dir + "/trajectory.csv", TrajectoryStreamWriter::Format::Csv, cols));
-  for (const auto& f : cfg.output.trajectory_formats) {
-    if (f == "tum")
-      sink.writers.push_back(std::make_unique<TrajectoryStreamWriter>(out_dir + "/trajectory.tum", TrajectoryStreamWriter::Format::Tum, cols));
-    if (f == "kitti")
-      sink.writers.push_back(std::make_unique<TrajectoryStreamWriter>(out_dir + "/trajectory.kitti", TrajectoryStreamWriter::Format::Kitti,
-                                                                      cols, out_dir + "/trajectory.kitti_times"));
-  }
-  est->set_sink(&sink);
+  sink = std::make_unique<SolutionOutputs>(cfg, out_dir, cols);
+  est->set_sink(sink.get());
   if (cfg.output.update_log) {
     update_log = std::make_unique<UpdateLog>(out_dir + "/updates.csv");
     est->set_update_listener(update_log.get());
@@ -203,11 +180,14 @@ void Replay::finish_summary() {
         if (kv.first == "ppp" || kv.first == "position") sum.epochs_solved += kv.second.applied;
     all.insert(all.end(), st.warnings.begin(), st.warnings.end());
   }
-  sum.solutions = sink.rows;
+  if (sink) {
+    sum.solutions = sink->rows();
+    sum.outputs = sink->report();
+    if (sink->first()) sum.data_duration_s = *sink->last() - *sink->first();
+  }
   sum.warnings_total = static_cast<int>(all.size());
   if (all.size() > 200) all.resize(200);
   sum.warnings = all;
-  if (sink.first) sum.data_duration_s = *sink.last - *sink.first;
   sum.wall_time_s = std::chrono::duration<double>(Clock::now() - t_start).count();
   sum.realtime_factor = sum.wall_time_s > 0.0 ? sum.data_duration_s / sum.wall_time_s : 0.0;
 }
@@ -229,7 +209,7 @@ RunSummary run_replay(const RunConfig& cfg, const std::string& config_yaml, cons
     r.make_estimator();
     r.open_writers();
     r.run();
-    r.sink.close();
+    r.sink->close();
     if (r.update_log) r.update_log->close();
     r.finish_summary();
     write_run_summary(out_dir + "/summary.json", r.sum);
@@ -237,7 +217,7 @@ RunSummary run_replay(const RunConfig& cfg, const std::string& config_yaml, cons
     // Nothing computed is lost: the rows written stay, the summary says what stopped the run.
     r.sum.error = e.what();
     try {
-      r.sink.close();
+      if (r.sink) r.sink->close();
     } catch (const std::exception& e2) {
       r.sum.warnings.push_back(std::string("trajectory not complete: ") + e2.what());
     }

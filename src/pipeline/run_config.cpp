@@ -1,10 +1,13 @@
 #include "gilnav/pipeline/run_config.hpp"
 
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
 
 #include "gilnav/core/config.hpp"
 #include "gilnav/core/error.hpp"
+#include "gilnav/io/byte_output.hpp"
+#include "gilnav/io/nmea.hpp"
 
 namespace gilnav {
 
@@ -12,8 +15,23 @@ void OutputOptions::load(Config& cfg) {
   cfg.get("output.trajectory_formats", trajectory_formats);
   cfg.get("output.update_log", update_log);
   for (const auto& f : trajectory_formats)
-    if (f != "tum" && f != "kitti")
-      throw ConfigError(cfg.origin(), "output.trajectory_formats", "unknown format '" + f + "' (tum, kitti)");
+    if (f != "tum" && f != "kitti" && f != "pos" && f != "kml")
+      throw ConfigError(cfg.origin(), "output.trajectory_formats", "unknown format '" + f + "' (tum, kitti, pos, kml)");
+  cfg.get("output.pos_time", pos_time, {"calendar", "week_tow"});
+  cfg.get("output.kml_interval_s", kml_interval_s, 0.0);
+  cfg.get("output.nmea", nmea);
+  for (const auto& uri : nmea) parse_byte_output_uri(uri, cfg.origin(), "output.nmea");
+  cfg.get_positive("output.nmea_rate_hz", nmea_rate_hz);
+  cfg.get("output.nmea_sentences", nmea_sentences);
+  for (const auto& s : nmea_sentences)
+    if (!parse_nmea_sentence(s))
+      throw ConfigError(cfg.origin(), "output.nmea_sentences", "unknown sentence '" + s + "' (GGA, RMC, GST, VTG)");
+  cfg.get("output.nmea_talker", nmea_talker);
+  if (nmea_talker.size() != 2 || !std::isupper(static_cast<unsigned char>(nmea_talker[0])) ||
+      !std::isupper(static_cast<unsigned char>(nmea_talker[1])))
+    throw ConfigError(cfg.origin(), "output.nmea_talker", "'" + nmea_talker + "' is not two upper-case letters (GN, GP, ...)");
+  cfg.get("output.nmea_tcp_max_clients", nmea_tcp_max_clients, 1, 64);
+  cfg.get_positive("output.nmea_tcp_stall_s", nmea_tcp_stall_s);
 }
 
 void InputOptions::load(Config& cfg) {

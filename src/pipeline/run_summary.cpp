@@ -40,6 +40,27 @@ void write_run_summary(const std::string& path, const RunSummary& s) {
   j["outage_dropped"] = s.outage_dropped;
   j["data_duration_s"] = s.data_duration_s;
   j["realtime_factor"] = s.realtime_factor;
+  nlohmann::json outs = nlohmann::json::array();
+  for (const auto& o : s.outputs) {
+    nlohmann::json x;
+    x["output"] = o.output;
+    x["format"] = o.format;
+    x["records"] = o.records;
+    if (o.stream) {
+      const ByteOutputStats& b = *o.stream;
+      x["sentences_written"] = b.sentences_written;
+      x["sentences_dropped"] = b.sentences_dropped;
+      x["bytes_written"] = b.bytes_written;
+      if (b.uri.rfind("tcp:", 0) == 0) {
+        x["clients_connected"] = b.clients_connected;
+        x["clients_refused"] = b.clients_refused;
+        x["clients_closed_stalled"] = b.clients_closed_stalled;
+        x["clients_closed_gone"] = b.clients_closed_gone;
+      }
+    }
+    outs.push_back(x);
+  }
+  j["outputs"] = outs;
   j["error"] = s.error.empty() ? nlohmann::json(nullptr) : nlohmann::json(s.error);
   // Any text may carry bytes of a damaged input file (warnings quote fields; paths, header fields):
   // replacing invalid UTF-8 here covers every string at once, where sanitising at each place that

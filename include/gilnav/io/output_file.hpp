@@ -24,6 +24,8 @@ class OutputFile {
 #endif
       ;
   void write(std::string_view text);
+  // Hands what is buffered to the system (a file read while it grows, a serial device); throws as above.
+  void flush();
   // Flushes and closes; throws Error as above when anything buffered cannot be written. Call it once the
   // file is complete: a file only destroyed was not checked.
   void close();

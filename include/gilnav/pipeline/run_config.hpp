@@ -26,10 +26,24 @@ namespace gilnav {
 class Config;
 
 struct OutputOptions {
-  // Trajectory files written next to trajectory.csv (always written): tum, kitti.
+  // Trajectory files written next to trajectory.csv (always written): tum, kitti, pos (RTKLIB
+  // trajectory.pos), kml (trajectory.kml, Google Earth / gpsbabel).
   std::vector<std::string> trajectory_formats{"tum"};
   bool update_log = false;  // DIR/updates.csv: every update with its outcome and NIS (tuning, debugging)
-  void load(Config& cfg);  // keys: output.trajectory_formats, output.update_log
+  std::string pos_time = "calendar";  // .pos time column: calendar (yyyy/mm/dd hh:mm:ss.sss GPST) | week_tow
+  double kml_interval_s = 1.0;        // KML track: one point per this much data time [s] (0: every solution)
+  // NMEA 0183 outputs (io/byte_output.hpp): URIs file:PATH, tcp:PORT, tcp:HOST:PORT, udp:HOST:PORT, "-"
+  // (stdout); `--nmea URI` adds to them.
+  std::vector<std::string> nmea;
+  double nmea_rate_hz = 1.0;  // sentence sets per second of data time (at most one per solution)
+  std::vector<std::string> nmea_sentences{"GGA", "RMC", "GST", "VTG"};  // written in this order
+  std::string nmea_talker = "GN";  // two upper-case letters (GN multi-GNSS, GP GPS)
+  int nmea_tcp_max_clients = 4;    // clients a tcp: output serves at once (more are refused)
+  double nmea_tcp_stall_s = 5.0;   // a tcp client that takes nothing this long [s, wall clock] is closed
+  // Keys: output.trajectory_formats, output.update_log, output.pos_time, output.kml_interval_s,
+  // output.nmea, output.nmea_rate_hz, output.nmea_sentences, output.nmea_talker,
+  // output.nmea_tcp_max_clients, output.nmea_tcp_stall_s.
+  void load(Config& cfg);
 };
 
 // Input files. Relative paths are taken relative to the working directory (run from the repository

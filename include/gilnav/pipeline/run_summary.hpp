@@ -4,13 +4,24 @@
 #pragma once
 
 #include <map>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "gilnav/filter/estimator.hpp"
+#include "gilnav/io/byte_output.hpp"
 
 namespace gilnav {
+
+// One output of a run (pipeline/solution_outputs.hpp): a file with the records written to it, or an
+// NMEA stream with its counters (summary.json "outputs").
+struct OutputReport {
+  std::string output;  // path or URI
+  std::string format;  // csv, tum, kitti, pos, kml, nmea
+  long long records = 0;  // rows (files), track epochs (kml), sentences written (nmea)
+  std::optional<ByteOutputStats> stream;  // nmea outputs
+};
 
 struct RunSummary {
   std::string mode;
@@ -35,6 +46,7 @@ struct RunSummary {
   std::map<std::string, int> outage_dropped;        // GNSS epochs / fixes cut by them
   double data_duration_s = 0.0;  // span of the solutions
   double realtime_factor = 0.0;  // data_duration_s / wall_time_s
+  std::vector<OutputReport> outputs;  // every output written (summary.json "outputs")
   std::string error;             // what stopped the run early (empty: it ran to the end)
 };
 
