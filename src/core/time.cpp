@@ -11,7 +11,7 @@ namespace {
 
 // Days since 1970-01-01 of a proleptic Gregorian date (civil-from-days algorithm, H. Hinnant's
 // published derivation of the Gregorian calendar arithmetic).
-int64_t days_from_civil(int64_t y, int m, int d) {
+constexpr int64_t days_from_civil(int64_t y, int m, int d) {
   y -= m <= 2;
   const int64_t era = (y >= 0 ? y : y - 399) / 400;
   const int64_t yoe = y - era * 400;
@@ -32,7 +32,9 @@ void civil_from_days(int64_t z, int* y, int* m, int* d) {
   *y = static_cast<int>(yoe + era * 400 + (*m <= 2));
 }
 
-const int64_t kGpsEpochDays = days_from_civil(1980, 1, 6);
+// constexpr: a constant, not a dynamically initialised global (a GpsTime built from a calendar date
+// during another file's static initialisation saw 0 here and was 3657 days late).
+constexpr int64_t kGpsEpochDays = days_from_civil(1980, 1, 6);
 
 // Calendar read on a uniform scale -> whole seconds since the GPS epoch + fraction.
 GpsTime naive_from_calendar(const CalendarTime& c) {
