@@ -20,3 +20,11 @@ target_compile_definitions(gilnav_tests PRIVATE
   GILNAV_CLI="$<TARGET_FILE:gilnav_cli>")
 add_dependencies(gilnav_tests gilnav_cli)
 gtest_discover_tests(gilnav_tests WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
+
+# publish() of the outputs allocates nothing once warm: a binary of its own, because it replaces the
+# global operator new with a counting one.
+add_executable(gilnav_alloc_tests alloc/solution_outputs_alloc.cpp)
+target_link_libraries(gilnav_alloc_tests PRIVATE gilnav GTest::gtest GTest::gtest_main)
+target_compile_options(gilnav_alloc_tests PRIVATE ${GILNAV_WARNINGS})
+target_compile_definitions(gilnav_alloc_tests PRIVATE GILNAV_SOURCE_DIR="${CMAKE_SOURCE_DIR}" GILNAV_SHARED_DATA="${GILNAV_SHARED_DATA}")
+gtest_discover_tests(gilnav_alloc_tests WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
