@@ -17,6 +17,9 @@ PACKAGES=(
   libpcl-dev             # Point Cloud Library: the outside reader of the simulator's PCD scans (tests)
   rtklib                 # rnx2rtkp: the reference the benchmarks compare against
   python3-matplotlib python3-numpy  # scripts/plot_errors.py (Debian's /usr/bin/python3)
+  gpsd gpsd-clients      # tests: gpsd reads the NMEA tcp: output, gpspipe shows its fixes
+  gpsbabel               # tests: reads our KML track
+  python3-nmea2          # tests: an independent NMEA 0183 parser (checksums, fields)
 )
 
 missing=()

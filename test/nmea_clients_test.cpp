@@ -356,6 +356,9 @@ TEST(NmeaClients, GpsdReportsOurFixesFromTheTcpOutput) {
         EXPECT_NEAR(j["altHAE"].get<double>(), g.h, 1e-3) << line;
       }
       EXPECT_GE(j.value("mode", 0), 2) << line;
+      if (j.contains("speed")) {
+        EXPECT_NEAR(j["speed"].get<double>(), 12.0, 2e-3) << "the drive's ground speed\n" << line;
+      }
       ++matched;
     }
   }
