@@ -31,6 +31,7 @@ extern char** environ;
 
 using namespace gilnav;
 namespace fs = std::filesystem;
+using test::count_of;
 
 namespace {
 
@@ -38,12 +39,6 @@ const std::string kCli = GILNAV_CLI;
 const char* const kPython = "/usr/bin/python3";
 
 bool have(const std::string& tool) { return test::run("command -v " + tool + " >/dev/null").status == 0; }
-
-size_t count_of(const std::string& text, const std::string& what) {
-  size_t n = 0;
-  for (size_t p = text.find(what); p != std::string::npos; p = text.find(what, p + what.size())) ++n;
-  return n;
-}
 
 // A TCP port free at the moment (bound to port 0 and released).
 int free_port() {

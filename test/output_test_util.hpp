@@ -2,8 +2,12 @@
 // deviations and a status that changes along the way, and a RunConfig whose outputs a test chooses.
 #pragma once
 
+#include <arpa/inet.h>
 #include <cmath>
+#include <netinet/in.h>
 #include <string>
+#include <sys/socket.h>
+#include <unistd.h>
 #include <vector>
 
 #include "gilnav/core/config.hpp"
@@ -48,6 +52,42 @@ inline std::vector<TrajectoryEpoch> drive(int n, const GpsTime& t0, double rate_
 inline RunConfig run_config(const std::string& yaml) {
   Config c = Config::from_string(yaml, "test.yaml");
   return RunConfig::load(c);
+}
+
+// A UDP socket bound to a free loopback port (returned in port); -1 on failure.
+inline int udp_receiver(int& port) {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t len = sizeof a;
+  if (fd < 0 || ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 || ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) != 0) {
+    if (fd >= 0) ::close(fd);
+    return -1;
+  }
+  port = ntohs(a.sin_port);
+  return fd;
+}
+
+// A TCP client connected to a loopback port (rcvbuf > 0: its receive buffer set first); -1 on failure.
+inline int connect_to(int port, int rcvbuf = 0) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  if (rcvbuf > 0) ::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof rcvbuf);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(static_cast<uint16_t>(port));
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
+    ::close(fd);
+    return -1;
+  }
+  return fd;
+}
+
+inline size_t count_of(const std::string& text, const std::string& what) {
+  size_t n = 0;
+  for (size_t p = text.find(what); p != std::string::npos; p = text.find(what, p + what.size())) ++n;
+  return n;
 }
 
 }  // namespace gilnav::test

@@ -24,6 +24,8 @@
 
 using namespace gilnav;
 using test::drive;
+using test::connect_to;
+using test::count_of;
 using test::run_config;
 
 namespace {
@@ -31,25 +33,6 @@ namespace {
 // Crosses a whole minute and hour in GPST. Built during static initialisation on purpose: the KML test
 // checks its date (core/time.cpp once had a dynamically initialised constant that made it 3657 days late).
 const GpsTime kT0 = test::gpst(2024, 3, 10, 6, 59, 59.9);
-
-size_t count_of(const std::string& text, const std::string& what) {
-  size_t n = 0;
-  for (size_t p = text.find(what); p != std::string::npos; p = text.find(what, p + what.size())) ++n;
-  return n;
-}
-
-int connect_to(int port) {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(static_cast<uint16_t>(port));
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
-    ::close(fd);
-    return -1;
-  }
-  return fd;
-}
 
 // Every line of `text` a complete sentence with a correct checksum.
 void expect_whole_sentences(const std::string& text) {
@@ -251,14 +234,8 @@ TEST(SolutionOutputs, StalledTcpClientIsDroppedThenClosedWithoutBlocking) {
   // A client that reads everything, and one that connects and never reads (small receive buffer).
   const int reader = connect_to(out.port());
   ASSERT_GE(reader, 0);
-  const int staller = ::socket(AF_INET, SOCK_STREAM, 0);
-  const int small = 4096;
-  ::setsockopt(staller, SOL_SOCKET, SO_RCVBUF, &small, sizeof small);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(static_cast<uint16_t>(out.port()));
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ASSERT_EQ(::connect(staller, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  const int staller = connect_to(out.port(), 4096);
+  ASSERT_GE(staller, 0);
   std::string received;
   std::atomic<bool> stop{false};
   std::thread rt([&] {
@@ -328,14 +305,10 @@ TEST(SolutionOutputs, TcpClientsThatGoAwayAndClientsBeyondTheMaximum) {
 }
 
 TEST(SolutionOutputs, UdpSendsOneSentencePerDatagram) {
-  const int rx = ::socket(AF_INET, SOCK_DGRAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ASSERT_EQ(::bind(rx, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
-  socklen_t len = sizeof a;
-  ::getsockname(rx, reinterpret_cast<sockaddr*>(&a), &len);
-  const std::string uri = "udp:127.0.0.1:" + std::to_string(ntohs(a.sin_port));
+  int port = 0;
+  const int rx = test::udp_receiver(port);
+  ASSERT_GE(rx, 0);
+  const std::string uri = "udp:127.0.0.1:" + std::to_string(port);
   SolutionOutputs o(run_config("output:\n  trajectory_formats: []\n  nmea: ['" + uri + "']\n  nmea_rate_hz: 1000\n"),
                     test::temp_dir("udp").string(), TrajectoryColumns{});
   for (int i = 0; i < 3; ++i) o.publish(test::drive_epoch(i, kT0, 100.0));

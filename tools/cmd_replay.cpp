@@ -12,6 +12,17 @@
 
 namespace gilnav::cli {
 
+void append_to_list(Config& cfg, const std::string& key, const std::vector<std::string>& values, const std::string& flag) {
+  if (values.empty()) return;
+  std::vector<std::string> all;
+  if (cfg.has(key)) {
+    Config probe = cfg;
+    probe.get(key, all);
+  }
+  all.insert(all.end(), values.begin(), values.end());
+  cfg.set(key, all, flag);
+}
+
 Action add_replay_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("replay", "Run an estimator (spp, ppp_static, ppp_kinematic, ppp_ins, lc_ins, ins_only) over recorded data");
   auto file = std::make_shared<std::string>();
@@ -35,24 +46,8 @@ Action add_replay_command(CLI::App& app) {
     if (!dataset->empty()) apply_dataset(cfg, read_dataset_manifest(*dataset));
     if (!mode->empty()) cfg.set("run.mode", *mode, "--mode");
     for (const auto& s : *sets) cfg.set_override(s);
-    if (!outages->empty()) {
-      std::vector<std::string> all;
-      if (cfg.has("run.outages")) {
-        Config probe = cfg;
-        probe.get("run.outages", all);
-      }
-      all.insert(all.end(), outages->begin(), outages->end());
-      cfg.set("run.outages", all, "--outage");
-    }
-    if (!nmea->empty()) {
-      std::vector<std::string> all;
-      if (cfg.has("output.nmea")) {
-        Config probe = cfg;
-        probe.get("output.nmea", all);
-      }
-      all.insert(all.end(), nmea->begin(), nmea->end());
-      cfg.set("output.nmea", all, "--nmea");
-    }
+    append_to_list(cfg, "run.outages", *outages, "--outage");
+    append_to_list(cfg, "output.nmea", *nmea, "--nmea");
     const RunConfig rc = RunConfig::load(cfg);
     RunSummary s;
     try {

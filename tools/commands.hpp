@@ -5,6 +5,11 @@
 #include <CLI/CLI.hpp>
 #include <functional>
 #include <string>
+#include <vector>
+
+namespace gilnav {
+class Config;
+}
 
 namespace gilnav::cli {
 
@@ -17,6 +22,10 @@ Action add_sim_command(CLI::App& app);
 Action add_obsstats_command(CLI::App& app);
 Action add_register_command(CLI::App& app);
 Action add_lidarstats_command(CLI::App& app);
+
+// Appends the values of a repeatable flag (--outage, --nmea) to the list key they add to (run.outages,
+// output.nmea), after what the file and --set gave it (cmd_replay.cpp).
+void append_to_list(Config& cfg, const std::string& key, const std::vector<std::string>& values, const std::string& flag);
 
 // A path to an existing scenario file, or the name of a shipped one (cmd_sim.cpp); throws Error.
 std::string resolve_scenario(const std::string& arg);

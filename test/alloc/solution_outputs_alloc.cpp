@@ -46,25 +46,17 @@ using namespace gilnav;
 TEST(SolutionOutputsAllocation, PublishAllocatesNothingOnceWarm) {
   const auto d = test::temp_dir("outputs_alloc");
   // Every output: the trajectory files, .pos, .kml, NMEA to a file, to UDP and to a TCP client.
-  const int rx = ::socket(AF_INET, SOCK_DGRAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ASSERT_EQ(::bind(rx, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
-  socklen_t len = sizeof a;
-  ::getsockname(rx, reinterpret_cast<sockaddr*>(&a), &len);
+  int udp_port = 0;
+  const int rx = test::udp_receiver(udp_port);
+  ASSERT_GE(rx, 0);
   const RunConfig cfg = test::run_config("output:\n  trajectory_formats: [tum, kitti, pos, kml]\n  kml_interval_s: 0\n  nmea: ['file:" +
                                          (d / "o.nmea").string() + "', 'tcp:127.0.0.1:0', 'udp:127.0.0.1:" +
-                                         std::to_string(ntohs(a.sin_port)) + "']\n  nmea_rate_hz: 100\n");
+                                         std::to_string(udp_port) + "']\n  nmea_rate_hz: 100\n");
   TrajectoryColumns cols;
   cols.velocity = cols.sd_velocity = cols.attitude = cols.sd_attitude = true;
   SolutionOutputs o(cfg, d.string(), cols);
-  const int client = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in s{};
-  s.sin_family = AF_INET;
-  s.sin_port = htons(static_cast<uint16_t>(o.nmea_outputs().at(1)->port()));
-  s.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ASSERT_EQ(::connect(client, reinterpret_cast<sockaddr*>(&s), sizeof s), 0);
+  const int client = test::connect_to(o.nmea_outputs().at(1)->port());
+  ASSERT_GE(client, 0);
   std::vector<TrajectoryEpoch> epochs = test::drive(2600, test::gpst(2024, 3, 10, 6, 0, 0.0), 10.0);
   for (auto& e : epochs) {
     e.attitude = Euler{0.01, 0.02, 1.0};
