@@ -12,12 +12,12 @@ namespace gilnav::cli {
 
 struct RunArgs {
   std::string file, dataset, mode, out;
-  std::vector<std::string> sets, outages;
+  std::vector<std::string> sets, outages, nmea;
 };
 
-// Registers --config, --dataset, --mode, --set, --outage, --out on cmd.
+// Registers --config, --dataset, --mode, --set, --outage, --nmea, --out on cmd.
 void add_run_args(CLI::App* cmd, RunArgs& a);
-// The configuration they describe (file, then the dataset's manifest, then --mode, --set, --outage).
+// The configuration they describe (file, then the dataset's manifest, then --mode, --set, --outage, --nmea).
 // Throws Error when neither --config nor --dataset is given.
 Config build_run_config(const RunArgs& a);
 

@@ -13,17 +13,6 @@
 
 namespace gilnav {
 
-void WriterSink::publish(const TrajectoryEpoch& e) {
-  for (auto& w : writers) w->write(e);
-  if (!first) first = e.t;
-  last = e.t;
-  ++rows;
-}
-
-void WriterSink::close() {
-  for (auto& w : writers) w->close();
-}
-
 // updates.csv: one line per update (output.update_log).
 class UpdateLog final : public UpdateListener {
  public:
@@ -97,15 +86,8 @@ void RunSession::open_writers() {
   TrajectoryColumns cols;
   cols.velocity = cols.sd_velocity = est->publishes_velocity();
   cols.attitude = cols.sd_attitude = est->publishes_attitude();
-  sink.writers.push_back(std::make_unique<TrajectoryStreamWriter>(out_dir + "/trajectory.csv", TrajectoryStreamWriter::Format::Csv, cols));
-  for (const auto& f : cfg.output.trajectory_formats) {
-    if (f == "tum")
-      sink.writers.push_back(std::make_unique<TrajectoryStreamWriter>(out_dir + "/trajectory.tum", TrajectoryStreamWriter::Format::Tum, cols));
-    if (f == "kitti")
-      sink.writers.push_back(std::make_unique<TrajectoryStreamWriter>(out_dir + "/trajectory.kitti", TrajectoryStreamWriter::Format::Kitti,
-                                                                      cols, out_dir + "/trajectory.kitti_times"));
-  }
-  est->set_sink(&sink);
+  sink = std::make_unique<SolutionOutputs>(cfg, out_dir, cols);
+  est->set_sink(sink.get());
   if (cfg.output.update_log) {
     update_log = std::make_unique<UpdateLog>(out_dir + "/updates.csv");
     est->set_update_listener(update_log.get());
@@ -113,7 +95,7 @@ void RunSession::open_writers() {
 }
 
 void RunSession::close_outputs() {
-  sink.close();
+  if (sink) sink->close();
   if (update_log) update_log->close();
 }
 
@@ -150,11 +132,14 @@ void RunSession::finish_summary() {
     all.insert(all.end(), st.warnings.begin(), st.warnings.end());
   }
   all.insert(all.end(), loop_warnings.begin(), loop_warnings.end());  // the loop's own (real-time events)
-  sum.solutions = sink.rows;
+  if (sink) {
+    sum.solutions = sink->rows();
+    sum.outputs = sink->report();
+    if (sink->first()) sum.data_duration_s = *sink->last() - *sink->first();
+  }
   sum.warnings_total = static_cast<int>(all.size());
   if (all.size() > 200) all.resize(200);
   sum.warnings = all;
-  if (sink.first) sum.data_duration_s = *sink.last - *sink.first;
   sum.wall_time_s = std::chrono::duration<double>(Clock::now() - t_start).count();
   sum.realtime_factor = sum.wall_time_s > 0.0 ? sum.data_duration_s / sum.wall_time_s : 0.0;
 }
@@ -184,7 +169,7 @@ RunSummary run_session(const RunConfig& cfg, const std::string& config_yaml, con
     try {
       r.close_outputs();
     } catch (const std::exception& e2) {
-      r.sum.warnings.push_back(std::string("trajectory not complete: ") + e2.what());
+      r.loop_warnings.push_back(std::string("trajectory not complete: ") + e2.what());
     }
     try {
       r.finish_summary();

@@ -13,25 +13,15 @@
 
 #include "gilnav/filter/estimator.hpp"
 #include "gilnav/io/rinex_obs.hpp"
-#include "gilnav/io/trajectory_writer.hpp"
 #include "gilnav/pipeline/gnss_products.hpp"
 #include "gilnav/pipeline/measurement_sources.hpp"
 #include "gilnav/pipeline/run_summary.hpp"
+#include "gilnav/pipeline/solution_outputs.hpp"
 
 namespace gilnav {
 
 struct RunConfig;
 class UpdateLog;
-
-// Publishes to every trajectory writer; remembers the span.
-class WriterSink final : public SolutionSink {
- public:
-  void publish(const TrajectoryEpoch& e) override;
-  void close();
-  std::vector<std::unique_ptr<TrajectoryStreamWriter>> writers;
-  std::optional<GpsTime> first, last;
-  int rows = 0;
-};
 
 struct RunSession {
   using Clock = std::chrono::steady_clock;
@@ -41,7 +31,7 @@ struct RunSession {
   // Opens the input files of the mode (throws Error when one is missing or unreadable).
   void open_inputs();
   void make_estimator();
-  // trajectory.csv and output.trajectory_formats; updates.csv when output.update_log.
+  // Every output (SolutionOutputs: trajectory files, NMEA streams); updates.csv when output.update_log.
   void open_writers();
   // Closes the writers (throws Error when a file could not be written).
   void close_outputs();
@@ -59,9 +49,9 @@ struct RunSession {
   GnssObsSource* obs_source = nullptr;
   ImuSource* imu_source = nullptr;
   std::unique_ptr<Estimator> est;
-  WriterSink sink;
+  std::unique_ptr<SolutionOutputs> sink;
   std::unique_ptr<UpdateLog> update_log;
-  std::vector<std::string> loop_warnings;  // the real-time loop's events (a sensor silent, a time jump)
+  std::vector<std::string> loop_warnings;  // the run's own events (a sensor silent, a time jump, outputs not complete)
 };
 
 // Runs body(session) between the common start (output folder, config_used.yaml, inputs, estimator,
