@@ -161,6 +161,7 @@ output:
   nmea_sentences: [GGA, RMC, GST, VTG]
   nmea_talker: GN
   nmea_tcp_max_clients: 4
+  nmea_tcp_send_buffer_bytes: 65536
   nmea_tcp_stall_s: 5
   pos_time: calendar
   status_hold_s: 1.5

@@ -12,12 +12,14 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "../src/pipeline/rt_channel.hpp"
 #include "gilnav/io/lidar_sweep.hpp"
 #include "gilnav/io/rinex_obs.hpp"
 #include "gilnav/io/trajectory.hpp"
+#include "output_test_util.hpp"
 #include "test_util.hpp"
 
 namespace gilnav {
@@ -244,6 +246,50 @@ TEST(Realtime, SigintLeavesCompleteFiles) {
   std::ifstream h(out / "health.jsonl");
   std::string line;
   while (std::getline(h, line)) EXPECT_NO_THROW(nlohmann::json::parse(line)) << line;
+}
+
+TEST(Realtime, StalledNmeaClientDoesNotHoldTheLoop) {
+  // A TCP client that connects and never reads (a tiny receive buffer): its sentences are dropped, it
+  // is closed after the stall limit, and the loop stays on time: the run equals the replay.
+  int port = 0;
+  {  // a free loopback port
+    const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    socklen_t len = sizeof a;
+    ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+    ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
+    ::close(fd);
+    port = ntohs(a.sin_port);
+  }
+  const RtRun rep = run("replay", "rt_rep_ppp", "--mode ppp_ins");
+  RtRun rt;
+  std::thread runner([&] {
+    rt = run("rt", "rt_stalled", "--mode ppp_ins --speed 10 --set output.nmea_rate_hz=200 --set output.nmea_tcp_stall_s=1 --nmea tcp:127.0.0.1:" +
+                                     std::to_string(port));
+  });
+  int client = -1;
+  for (int i = 0; i < 100 && client < 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    client = test::connect_to(port, 1024);
+  }
+  runner.join();
+  if (client >= 0) ::close(client);
+  ASSERT_GE(client, 0) << "could not connect to the rt NMEA server on port " << port;
+  ASSERT_TRUE(rt.summary.contains("outputs"));
+  bool found = false;
+  for (const auto& o : rt.summary["outputs"]) {
+    if (o["format"] != "nmea") continue;
+    found = true;
+    EXPECT_GE(o["clients_connected"].get<long>(), 1);
+    EXPECT_GT(o["sentences_dropped"].get<long>(), 0);
+    EXPECT_EQ(o["clients_closed_stalled"].get<long>(), 1);
+  }
+  EXPECT_TRUE(found);
+  for (const char* s : {"imu", "gnss"}) EXPECT_EQ(sensor(rt, s)["late"].get<long>(), 0) << s;
+  EXPECT_LT(max_position_difference(rep.traj, rt.traj), 1e-9);
+  EXPECT_LT(rss_growth_mb(rt.out), 1.0);
 }
 
 TEST(Realtime, BadOptionsNameTheKey) {

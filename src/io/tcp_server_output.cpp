@@ -24,7 +24,7 @@ bool would_block(int err) { return err == EAGAIN || err == EWOULDBLOCK || err ==
 class TcpServerOutput final : public ByteOutput {
  public:
   TcpServerOutput(const std::string& uri, const ByteOutputUri& u, const ByteOutputOptions& opt, const std::string& key)
-      : stall_s_(opt.tcp_stall_s), clients_(static_cast<size_t>(opt.tcp_max_clients > 0 ? opt.tcp_max_clients : 1)) {
+      : stall_s_(opt.tcp_stall_s), send_buffer_(opt.tcp_send_buffer_bytes), clients_(static_cast<size_t>(opt.tcp_max_clients > 0 ? opt.tcp_max_clients : 1)) {
     stats_.uri = uri;
     addrinfo hints{};
     hints.ai_family = u.host.empty() ? AF_INET6 : AF_UNSPEC;
@@ -117,6 +117,7 @@ class TcpServerOutput final : public ByteOutput {
       }
       const int one = 1;
       ::setsockopt(cfd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
+      if (send_buffer_ > 0) ::setsockopt(cfd, SOL_SOCKET, SO_SNDBUF, &send_buffer_, sizeof send_buffer_);
       slot->fd = cfd;
       slot->pending_off = slot->pending_len = 0;
       slot->blocked = false;
@@ -193,6 +194,7 @@ class TcpServerOutput final : public ByteOutput {
   int fd_ = -1;
   int port_ = 0;
   double stall_s_;
+  int send_buffer_;
   std::vector<Client> clients_;
 };
 

@@ -32,6 +32,7 @@ void OutputOptions::load(Config& cfg) {
     throw ConfigError(cfg.origin(), "output.nmea_talker", "'" + nmea_talker + "' is not two upper-case letters (GN, GP, ...)");
   cfg.get("output.nmea_tcp_max_clients", nmea_tcp_max_clients, 1, 64);
   cfg.get_positive("output.nmea_tcp_stall_s", nmea_tcp_stall_s);
+  cfg.get("output.nmea_tcp_send_buffer_bytes", nmea_tcp_send_buffer_bytes, 0, 64 << 20);
 }
 
 void InputOptions::load(Config& cfg) {

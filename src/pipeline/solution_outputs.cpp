@@ -47,6 +47,7 @@ SolutionOutputs::SolutionOutputs(const RunConfig& cfg, const std::string& out_di
   ByteOutputOptions bo;
   bo.tcp_max_clients = o.nmea_tcp_max_clients;
   bo.tcp_stall_s = o.nmea_tcp_stall_s;
+  bo.tcp_send_buffer_bytes = o.nmea_tcp_send_buffer_bytes;
   for (const auto& uri : o.nmea) nmea_.push_back(open_byte_output(uri, bo, "output.nmea"));
 }
 

@@ -23,6 +23,9 @@ namespace gilnav {
 struct ByteOutputOptions {
   int tcp_max_clients = 4;   // clients served at once by a tcp: output; more are refused (counted)
   double tcp_stall_s = 5.0;  // a client that takes nothing this long [s] is closed (counted)
+  // The kernel's send buffer per tcp client [bytes] (SO_SNDBUF; 0: the system's, which grows to
+  // megabytes): bounds the memory a slow client holds and how much it is behind before it is dropped.
+  int tcp_send_buffer_bytes = 65536;
 };
 
 struct ByteOutputStats {

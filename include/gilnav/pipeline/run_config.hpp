@@ -41,9 +41,10 @@ struct OutputOptions {
   std::string nmea_talker = "GN";  // two upper-case letters (GN multi-GNSS, GP GPS)
   int nmea_tcp_max_clients = 4;    // clients a tcp: output serves at once (more are refused)
   double nmea_tcp_stall_s = 5.0;   // a tcp client that takes nothing this long [s, wall clock] is closed
+  int nmea_tcp_send_buffer_bytes = 65536;  // kernel send buffer per tcp client (0: the system's, megabytes)
   // Keys: output.trajectory_formats, output.update_log, output.pos_time, output.kml_interval_s,
   // output.nmea, output.nmea_rate_hz, output.nmea_sentences, output.nmea_talker,
-  // output.nmea_tcp_max_clients, output.nmea_tcp_stall_s.
+  // output.nmea_tcp_max_clients, output.nmea_tcp_stall_s, output.nmea_tcp_send_buffer_bytes.
   void load(Config& cfg);
 };
 
