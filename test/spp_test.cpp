@@ -177,7 +177,7 @@ TEST(Spp, Cn0MaskAndWeighting) {
   EXPECT_EQ(s.num_used, 13);
   for (const auto& x : s.sats) {
     if (x.sat != weak) continue;
-    EXPECT_EQ(x.rejected, "cn0");
+    EXPECT_STREQ(x.rejected, "cn0");
   }
   EXPECT_LT((s.p_ecef - sc.p_true).norm(), 1e-3);
   // Without the mask, C/N0 weighting shrinks the weak signal's pull on the solution.

@@ -40,13 +40,13 @@ GnssEstimator::GnssEstimator(const GnssEstimatorOptions& opt, const SatelliteSou
 GnssEstimator::~GnssEstimator() = default;
 
 void GnssEstimator::feed(const ObsEpoch& ep) {
-  spp_sol_ = spp_.solve(ep, last_p_ ? &*last_p_ : nullptr);
+  spp_.solve_into(ep, last_p_ ? &*last_p_ : nullptr, spp_sol_);
   std::optional<TrajectoryEpoch> out;
   std::map<std::string, int> used;
   if (!ppp_) {
     for (const auto& sat : spp_sol_.sats) {
       if (sat.used) ++used[std::string(1, system_letter(sat.sat.system))];
-      else if (!sat.rejected.empty()) ++rejections_[sat.rejected];
+      else if (sat.rejected[0] != '\0') ++rejections_[sat.rejected];
     }
     if (spp_sol_.valid) out = to_epoch(spp_sol_);
     else ++failures_[spp_sol_.failure.empty() ? "unknown" : spp_sol_.failure];

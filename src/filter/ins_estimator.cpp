@@ -227,7 +227,7 @@ void InsEstimator::feed(const ObsEpoch& ep) {
   if (!aligned_) {
     const Eigen::Vector3d* prior = spp_sol_.valid ? &spp_sol_.p_ecef : nullptr;
     const Eigen::Vector3d p_prior = prior ? *prior : Eigen::Vector3d::Zero();
-    spp_sol_ = spp_->solve(ep, prior ? &p_prior : nullptr);
+    spp_->solve_into(ep, prior ? &p_prior : nullptr, spp_sol_);
     if (!spp_sol_.valid) {
       ++epoch_failures_["alignment: no single-point solution"];
       return;
@@ -342,7 +342,7 @@ void InsEstimator::apply_fix(const PositionFix& fix) {
 void InsEstimator::apply_gnss(const ObsEpoch& ep) {
   {
     const Eigen::Vector3d p_ant_prior = nav_.p_ecef + nav_.R_e_b * opt_.p_b_antenna_m;
-    spp_sol_ = spp_->solve(ep, &p_ant_prior);
+    spp_->solve_into(ep, &p_ant_prior, spp_sol_);
   }
   const SppSolution* spp = spp_sol_.valid ? &spp_sol_ : nullptr;
   if (heading_unknown_ && spp) {

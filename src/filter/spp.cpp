@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "gilnav/core/chi_square.hpp"
 #include "gilnav/core/config.hpp"
@@ -70,16 +71,35 @@ constexpr double kEarthRadiusIonoRatio = 6371.0 / (6371.0 + 350.0);
 
 SppSolver::SppSolver(const SppOptions& opt, const SignalPriorities& signals, const SatelliteSource& source,
                      const KlobucharCoefficients& klobuchar)
-    : opt_(opt), signals_(signals), source_(source), klobuchar_(klobuchar) {
+    : opt_(opt), signals_(signals), source_(source), klobuchar_(klobuchar), raim_gate_(opt.raim_probability) {
   for (const auto& s : opt_.exclude_sats)
     if (auto id = SatId::parse(s)) excluded_.push_back(*id);
 }
 
+SppSolver::~SppSolver() = default;
+
 SppSolution SppSolver::solve(const ObsEpoch& epoch, const Eigen::Vector3d* prior) const {
   SppSolution sol;
+  solve_into(epoch, prior, sol);
+  return sol;
+}
+
+void SppSolver::solve_into(const ObsEpoch& epoch, const Eigen::Vector3d* prior, SppSolution& sol) const {
+  // A fresh solution, the buffers kept.
+  sol.valid = false;
+  sol.raim_passed = false;
+  sol.failure.clear();
   sol.t = epoch.time;
-  std::vector<Meas> meas;
-  meas.reserve(epoch.sats.size());
+  sol.p_ecef.setZero();
+  sol.clock_m.fill(0.0);
+  sol.has_clock.fill(false);
+  sol.cov_ecef.setZero();
+  sol.pdop = sol.gdop = sol.chi2 = 0.0;
+  sol.num_used = 0;
+  sol.sats.clear();
+  sol.excluded.clear();
+  std::vector<Meas>& meas = meas_;
+  meas.clear();
   for (const SatObs& so : epoch.sats) {
     if (std::find(opt_.systems.begin(), opt_.systems.end(), so.sat.system) == opt_.systems.end()) continue;
     SppSatellite out;
@@ -147,30 +167,29 @@ SppSolution SppSolver::solve(const ObsEpoch& epoch, const Eigen::Vector3d* prior
 
   const Eigen::Vector3d p_start = prior ? *prior : Eigen::Vector3d::Zero();
   Eigen::Vector3d p = p_start;
-  const SppSolution before = sol;
+  before_ = sol;
   if (!least_squares(meas, epoch.time, p, sol)) {
     // One grossly wrong range (a damaged ephemeris, a code blunder) can keep the iteration from
     // converging at all, so that the residual-based FDE below never runs: try without each satellite.
-    if (!opt_.raim_fde || !exclude_for_convergence(meas, epoch.time, p_start, before, p, sol)) return sol;
+    if (!opt_.raim_fde || !exclude_for_convergence(meas, epoch.time, p_start, before_, p, sol)) return;
   }
 
-  if (!fault_exclusion(meas, epoch.time, p, sol)) return sol;
+  if (!fault_exclusion(meas, epoch.time, p, sol)) return;
   if (sol.pdop > opt_.max_pdop) {
     sol.valid = false;
     sol.failure = "PDOP above spp.max_pdop";
-    return sol;
+    return;
   }
   if (opt_.reject_raim_failure && !sol.raim_passed) {
     sol.valid = false;
     sol.failure = "chi-square test failed after FDE";
-    return sol;
+    return;
   }
   const int dof = sol.num_used - 3 - static_cast<int>(std::count(sol.has_clock.begin(), sol.has_clock.end(), true));
   if (opt_.max_unit_weight_sigma > 0.0 && dof > 0 && std::sqrt(sol.chi2 / dof) > opt_.max_unit_weight_sigma) {
     sol.valid = false;
     sol.failure = "unit-weight sigma above spp.max_unit_weight_sigma";
   }
-  return sol;
 }
 
 double SppSolver::measurement_variance(const Meas& m, double el_rad) const {
@@ -199,8 +218,9 @@ bool SppSolver::least_squares(std::vector<Meas>& meas, const GpsTime& t, Eigen::
   for (int s = 0; s < kNumGnssSystems; ++s)
     if (sol.has_clock[static_cast<size_t>(s)]) clk[static_cast<size_t>(s)] = sol.clock_m[static_cast<size_t>(s)];
   const double mask = opt_.elevation_mask_deg * kDegToRad;
-  Eigen::MatrixXd H;
-  Eigen::VectorXd v, w;
+  Eigen::MatrixXd& H = H_;
+  Eigen::VectorXd &v = v_, &w = w_;
+  std::vector<int>& rows = rows_;
   sol.valid = false;
   // Near the Earth's surface the elevation mask and the atmosphere models apply. Once reached, this
   // stays so: one grossly wrong range (a damaged ephemeris) can hold the iterate some 400 km below
@@ -210,7 +230,7 @@ bool SppSolver::least_squares(std::vector<Meas>& meas, const GpsTime& t, Eigen::
   for (int iter = 0; iter < 12; ++iter) {
     have_position = have_position || p.norm() > 6.0e6;
     const Geodetic g = geodetic_from_ecef(p);
-    std::vector<int> rows;
+    rows.clear();
     H.setZero(static_cast<long>(meas.size()), 3 + kNumGnssSystems);
     v.setZero(static_cast<long>(meas.size()));
     w.setZero(static_cast<long>(meas.size()));
@@ -260,7 +280,7 @@ bool SppSolver::least_squares(std::vector<Meas>& meas, const GpsTime& t, Eigen::
       out.residual_m = v(n);
       out.sigma_m = std::sqrt(var);
       out.used = true;
-      out.rejected.clear();
+      out.rejected = "";
       rows.push_back(static_cast<int>(i));
       ++n;
     }
@@ -275,7 +295,9 @@ bool SppSolver::least_squares(std::vector<Meas>& meas, const GpsTime& t, Eigen::
         H.col(col[static_cast<size_t>(sidx)]) = H.col(3 + sidx);
     // Columns above nx are left over from the full layout; only the first nx are used.
     if (n < nx) {
-      sol.failure = "too few satellites (" + std::to_string(n) + " for " + std::to_string(nx) + " unknowns)";
+      char text[64];
+      std::snprintf(text, sizeof text, "too few satellites (%d for %d unknowns)", n, nx);
+      sol.failure.assign(text);
       sol.num_used = n;
       return false;
     }

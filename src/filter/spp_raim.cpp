@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <utility>
 
 #include "gilnav/core/chi_square.hpp"
 #include "gilnav/filter/spp.hpp"
@@ -28,16 +29,18 @@ int SppSolver::best_single_exclusion(const std::vector<Meas>& meas, const GpsTim
   double best_norm = 1e300;
   for (size_t i = 0; i < meas.size(); ++i) {
     if (!meas[i].active) continue;
-    std::vector<Meas> trial = meas;
+    std::vector<Meas>& trial = trial_meas_;  // (work buffers: no allocation per trial)
+    trial = meas;
     trial[i].active = false;
-    SppSolution s2 = sol_start;
+    SppSolution& s2 = trial_sol_;
+    s2 = sol_start;
     Eigen::Vector3d p2 = p_start;
     if (!least_squares(trial, t, p2, s2) || redundancy(s2) < min_dof) continue;
     const double norm = s2.chi2 / std::max(1, redundancy(s2));
     if (norm < best_norm) {
       best_norm = norm;
       best = static_cast<int>(i);
-      if (best_sol) *best_sol = std::move(s2);
+      if (best_sol) std::swap(*best_sol, s2);  // (s2 is overwritten by the next trial)
       if (best_p) *best_p = p2;
     }
   }
@@ -47,7 +50,7 @@ int SppSolver::best_single_exclusion(const std::vector<Meas>& meas, const GpsTim
 bool SppSolver::exclude_for_convergence(std::vector<Meas>& meas, const GpsTime& t, const Eigen::Vector3d& p_start,
                                         const SppSolution& sol_start, Eigen::Vector3d& p, SppSolution& sol) const {
   if (opt_.max_exclusions < 1) return false;
-  SppSolution best_sol;
+  SppSolution& best_sol = best_sol_;
   Eigen::Vector3d best_p = p_start;
   const int best = best_single_exclusion(meas, t, p_start, sol_start, opt_.min_redundancy, &best_sol, &best_p);
   if (best < 0) {
@@ -56,7 +59,7 @@ bool SppSolver::exclude_for_convergence(std::vector<Meas>& meas, const GpsTime& 
   }
   Meas& bad = meas[static_cast<size_t>(best)];
   bad.active = false;
-  sol = std::move(best_sol);
+  std::swap(sol, best_sol);  // (both keep their buffers)
   p = best_p;
   sol.excluded.push_back(bad.sat);
   sol.sats[bad.out_index].rejected = "raim";
@@ -65,7 +68,7 @@ bool SppSolver::exclude_for_convergence(std::vector<Meas>& meas, const GpsTime& 
 }
 
 bool SppSolver::fault_exclusion(std::vector<Meas>& meas, const GpsTime& t, Eigen::Vector3d& p, SppSolution& sol) const {
-  const ChiSquareGate gate(opt_.raim_probability);
+  const ChiSquareGate& gate = raim_gate_;
   int dof = redundancy(sol);
   sol.raim_passed = dof <= 0 || gate.pass(sol.chi2, dof);
   // Exclusions made to reach a first converged solution count against max_exclusions.

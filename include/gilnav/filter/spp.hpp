@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "gilnav/core/chi_square.hpp"
 #include "gilnav/core/satellite.hpp"
 #include "gilnav/core/time.hpp"
 #include "gilnav/gnss/signal_selection.hpp"
@@ -75,7 +76,8 @@ struct SppSatellite {
   double sigma_m = 0.0;
   double cn0_dbhz = 0.0;  // of the first-band code; 0 when the file has none
   bool used = false;
-  std::string rejected;  // reason when not used: "no ephemeris", "elevation", "raim", "no code", ...
+  // Reason when not used ("elevation", "raim", "no orbit/clock", ...; a static string), "" when used.
+  const char* rejected = "";
 };
 
 struct SppSolution {
@@ -98,9 +100,13 @@ class SppSolver {
  public:
   SppSolver(const SppOptions& opt, const SignalPriorities& signals, const SatelliteSource& source,
             const KlobucharCoefficients& klobuchar);
+  ~SppSolver();
   // Solves one epoch. prior: a position to start from (else the Earth's centre). Never throws for
   // bad data: an unsolvable epoch comes back with valid = false and the reason.
   SppSolution solve(const ObsEpoch& epoch, const Eigen::Vector3d* prior = nullptr) const;
+  // The same into `out`, whose buffers are reused (no allocation once they have grown to the epoch
+  // size: the real-time loop's path). prior must not point into out.
+  void solve_into(const ObsEpoch& epoch, const Eigen::Vector3d* prior, SppSolution& out) const;
 
  private:
   struct Meas;
@@ -128,6 +134,14 @@ class SppSolver {
   const SatelliteSource& source_;
   KlobucharCoefficients klobuchar_;
   std::vector<SatId> excluded_;
+  ChiSquareGate raim_gate_;
+  // Work buffers of solve_into (capacity kept between epochs). mutable: solve is const to its callers;
+  // a solver is owned by one estimator and is not thread-safe.
+  mutable std::vector<Meas> meas_, trial_meas_;
+  mutable SppSolution before_, trial_sol_, best_sol_;
+  mutable std::vector<int> rows_;
+  mutable Eigen::MatrixXd H_;
+  mutable Eigen::VectorXd v_, w_;
 };
 
 }  // namespace gilnav
