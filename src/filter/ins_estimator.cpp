@@ -68,8 +68,7 @@ InsEstimator::InsEstimator(const InsEstimatorOptions& opt, const InsGnssInputs& 
       doppler_->set_glonass_channels(*gnss_.header);
     }
   }
-  pending_.resize(kPendingSlots);
-  pending_.clear();
+  pending_slots_.resize(kPendingSlots);
   pending_.reserve(kPendingSlots);
   Phi_.resize(n_, n_);
   Qd_.resize(n_, n_);
@@ -81,19 +80,29 @@ void InsEstimator::warn(const std::string& w) {
   if (warnings_.size() < kMaxWarnings) warnings_.push_back(w);
 }
 
+void InsEstimator::bump(std::map<std::string, int>& m, const char* key, int n) {
+  key_.assign(key);  // (a kept buffer: no std::string per count; the map allocates for a new reason only)
+  m[key_] += n;
+}
+
+UpdaterStats& InsEstimator::updater_stats(const char* updater) {
+  key_.assign(updater);
+  return updaters_[key_];
+}
+
 void InsEstimator::record(const char* updater, UpdateOutcome o, double nis, int dof) {
-  UpdaterStats& s = updaters_[updater];
+  UpdaterStats& s = updater_stats(updater);
   if (o == UpdateOutcome::Applied) {
     ++s.applied;
     s.add_nis(nis, dof);
   } else {
-    ++s.rejected[update_outcome_name(o)];
+    bump(s.rejected, update_outcome_name(o));
   }
   if (listener_) listener_->on_update(nav_.t, updater, update_outcome_name(o), nis, dof);
 }
 
 void InsEstimator::record_skip(const char* updater, const char* why) {
-  ++updaters_[updater].rejected[why];
+  bump(updater_stats(updater).rejected, why);
   if (listener_) listener_->on_update(nav_.t, updater, why, 0.0, 0);
 }
 
@@ -131,36 +140,44 @@ void InsEstimator::fold(const char* updater) {
   }
 }
 
-void InsEstimator::queue(Pending&& p) {
+InsEstimator::Pending& InsEstimator::free_slot() {
   if (pending_.size() == static_cast<size_t>(kPendingSlots)) {
-    ++input_rejections_["measurement queue full (no IMU samples arriving)"];
+    bump(input_rejections_, "measurement queue full (no IMU samples arriving)");
     pending_.erase(pending_.begin());
   }
+  for (int k = 0; k < kPendingSlots; ++k)
+    if (std::find(pending_.begin(), pending_.end(), k) == pending_.end()) return pending_slots_[static_cast<size_t>(k)];
+  throw Error("InsEstimator: no free measurement slot");  // (unreachable: at most kPendingSlots - 1 are queued here)
+}
+
+void InsEstimator::queue(const Pending& p) {
+  const int slot = static_cast<int>(&p - pending_slots_.data());
   // Keep the queue in time order (sources are merged by time; a late one goes to its place).
-  auto it = std::upper_bound(pending_.begin(), pending_.end(), p.t, [](const GpsTime& t, const Pending& q) { return t < q.t; });
-  pending_.insert(it, std::move(p));
+  auto it = std::upper_bound(pending_.begin(), pending_.end(), p.t,
+                             [this](const GpsTime& t, int q) { return t < pending_slots_[static_cast<size_t>(q)].t; });
+  pending_.insert(it, slot);
 }
 
 void InsEstimator::feed(const ImuRecord& raw) {
   if (!raw.dtheta_b.allFinite() || !raw.dv_b.allFinite() || !std::isfinite(raw.dt) || !(raw.dt > 0.0)) {
-    ++input_rejections_["imu record with a non-finite value or interval"];
+    bump(input_rejections_, "imu record with a non-finite value or interval");
     return;
   }
   if (have_last_imu_ && !(raw.t > last_imu_t_)) {
-    ++input_rejections_["imu record not after the previous one"];
+    bump(input_rejections_, "imu record not after the previous one");
     return;
   }
   const double gap = have_last_imu_ ? raw.t - last_imu_t_ : raw.dt;
   have_last_imu_ = true;
   last_imu_t_ = raw.t;
   if (gap > opt_.filter.max_imu_dt_s || raw.dt > opt_.filter.max_imu_dt_s) {
-    ++input_rejections_["imu gap longer than filter.max_imu_dt_s (filter restarted)"];
+    bump(input_rejections_, "imu gap longer than filter.max_imu_dt_s (filter restarted)");
     window_->clear();
     short_window_->clear();
     if (aligned_) restart("IMU gap of " + std::to_string(gap) + " s");
     return;
   }
-  if (gap > opt_.filter.max_imu_gap_s) ++input_rejections_["imu gap longer than filter.max_imu_gap_s (bridged)"];
+  if (gap > opt_.filter.max_imu_gap_s) bump(input_rejections_, "imu gap longer than filter.max_imu_gap_s (bridged)");
   window_->push(raw);
   short_window_->push(raw);
   if (!aligned_) return;
@@ -175,14 +192,15 @@ void InsEstimator::feed(const ImuRecord& raw) {
     rest.dt = span;
   }
   // Measurements inside this record, at their own time.
-  while (!pending_.empty() && pending_.front().t <= raw.t) {
-    if (pending_.front().t > nav_.t) {
+  while (!pending_.empty() && pending_slots_[static_cast<size_t>(pending_.front())].t <= raw.t) {
+    // The slot stays untouched while it is applied (nothing is queued from apply).
+    const Pending& m = pending_slots_[static_cast<size_t>(pending_.front())];
+    if (m.t > nav_.t) {
       ImuRecord first, second;
-      split_increment(rest, pending_.front().t, &first, &second);
+      split_increment(rest, m.t, &first, &second);
       propagate(first);
       rest = second;
     }
-    const Pending m = std::move(pending_.front());
     pending_.erase(pending_.begin());
     apply(m);
     if (!aligned_) return;  // restarted
@@ -221,7 +239,7 @@ void InsEstimator::apply(const Pending& m) {
 
 void InsEstimator::feed(const ObsEpoch& ep) {
   if (opt_.mode == "lc_ins" || !spp_) {
-    ++input_rejections_["GNSS observation epoch not used by this mode"];
+    bump(input_rejections_, "GNSS observation epoch not used by this mode");
     return;
   }
   if (!aligned_) {
@@ -229,7 +247,7 @@ void InsEstimator::feed(const ObsEpoch& ep) {
     const Eigen::Vector3d p_prior = prior ? *prior : Eigen::Vector3d::Zero();
     spp_->solve_into(ep, prior ? &p_prior : nullptr, spp_sol_);
     if (!spp_sol_.valid) {
-      ++epoch_failures_["alignment: no single-point solution"];
+      bump(epoch_failures_, "alignment: no single-point solution");
       return;
     }
     std::optional<Eigen::Vector3d> v;
@@ -242,29 +260,32 @@ void InsEstimator::feed(const ObsEpoch& ep) {
     return;
   }
   if (opt_.mode == "ins_only" && !heading_unknown_) {
-    ++input_rejections_["GNSS after the alignment (ins_only)"];
+    bump(input_rejections_, "GNSS after the alignment (ins_only)");
     return;
   }
   if (ep.time < nav_.t - 1e-6) {
-    ++input_rejections_["GNSS epoch older than the filter time"];
+    bump(input_rejections_, "GNSS epoch older than the filter time");
     return;
   }
-  Pending p;
+  if (std::abs(ep.time - nav_.t) <= 1e-6) {
+    apply_gnss(ep);
+    return;
+  }
+  Pending& p = free_slot();  // (a kept slot: the copy reuses its buffers)
   p.kind = Pending::kGnss;
   p.t = ep.time;
   p.obs = ep;
-  if (std::abs(ep.time - nav_.t) <= 1e-6) apply(p);
-  else queue(std::move(p));
+  queue(p);
 }
 
 void InsEstimator::feed(const PositionFix& fix) {
   if (opt_.mode == "ppp_ins") {
-    ++input_rejections_["position fix not used by this mode"];
+    bump(input_rejections_, "position fix not used by this mode");
     return;
   }
   if (!fix.p_ecef.allFinite() || !fix.cov_ecef.allFinite() || !(fix.cov_ecef.diagonal().minCoeff() > 0.0) ||
       (fix.has_velocity && (!fix.v_ecef.allFinite() || !fix.cov_v_ecef.allFinite()))) {
-    ++input_rejections_["position fix with a non-finite value or a non-positive variance"];
+    bump(input_rejections_, "position fix with a non-finite value or a non-positive variance");
     return;
   }
   if (!aligned_) {
@@ -275,19 +296,22 @@ void InsEstimator::feed(const PositionFix& fix) {
     return;
   }
   if (opt_.mode == "ins_only") {
-    ++input_rejections_["position fix after the alignment (ins_only)"];
+    bump(input_rejections_, "position fix after the alignment (ins_only)");
     return;
   }
   if (fix.t < nav_.t - 1e-6) {
-    ++input_rejections_["position fix older than the filter time"];
+    bump(input_rejections_, "position fix older than the filter time");
     return;
   }
-  Pending p;
+  if (std::abs(fix.t - nav_.t) <= 1e-6) {
+    apply_fix(fix);
+    return;
+  }
+  Pending& p = free_slot();
   p.kind = Pending::kFix;
   p.t = fix.t;
   p.fix = fix;
-  if (std::abs(fix.t - nav_.t) <= 1e-6) apply(p);
-  else queue(std::move(p));
+  queue(p);
 }
 
 void InsEstimator::apply_fix(const PositionFix& fix) {
@@ -325,7 +349,7 @@ void InsEstimator::apply_fix(const PositionFix& fix) {
     if (fix.has_velocity) v = fix.v_ecef;
     const Eigen::Matrix3d cov_v = fix.has_velocity ? fix.cov_v_ecef : Eigen::Matrix3d::Identity();  // (1 m/s)^2 without one
     reset_from_gnss(fix.p_ecef, fix.cov_ecef, v, cov_v, std::nullopt, 0.0);
-    ++epoch_failures_["position reset to the fix after lc.max_rejections_before_reset rejections"];
+    bump(epoch_failures_, "position reset to the fix after lc.max_rejections_before_reset rejections");
     lc_rejected_in_a_row_ = 0;
     return;
   }
@@ -386,7 +410,7 @@ void InsEstimator::apply_gnss(const ObsEpoch& ep) {
   }
   const int used = r.code_used + r.phase_used;
   if (used == 0) {
-    ++epoch_failures_["no usable GNSS observation (INS only)"];
+    bump(epoch_failures_, "no usable GNSS observation (INS only)");
     record_skip("ppp", "no usable observation");
     return;
   }
@@ -467,7 +491,7 @@ void InsEstimator::vehicle_updates(const ImuRecord& raw) {
 }
 
 void InsEstimator::finish() {
-  if (!pending_.empty()) input_rejections_["measurement after the last IMU sample"] += static_cast<int>(pending_.size());
+  if (!pending_.empty()) bump(input_rejections_, "measurement after the last IMU sample", static_cast<int>(pending_.size()));
   pending_.clear();
 }
 

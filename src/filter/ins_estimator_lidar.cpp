@@ -22,39 +22,42 @@ void InsEstimator::push_pose_history() {
 
 void InsEstimator::feed(const LidarSweep& sweep) {
   if (!use_lidar_) {
-    ++ignored_["lidar sweep not used by this mode"];
+    bump(ignored_, "lidar sweep not used by this mode");
     return;
   }
   if (sweep.points.empty()) {
-    ++input_rejections_["lidar sweep empty"];
+    bump(input_rejections_, "lidar sweep empty");
     record_skip("lidar", "empty sweep");
     return;
   }
   if (!std::isfinite(sweep.duration_s) || !(sweep.duration_s > 0.0) || sweep.duration_s > 1.0) {
-    ++input_rejections_["lidar sweep with a bad duration"];
+    bump(input_rejections_, "lidar sweep with a bad duration");
     return;
   }
   const GpsTime t = sweep.t_end();
   if (have_lidar_t_ && !(t > last_lidar_t_)) {
-    ++input_rejections_["lidar sweep not after the previous one"];
+    bump(input_rejections_, "lidar sweep not after the previous one");
     return;
   }
   if (!aligned_) {
-    ++input_rejections_["lidar sweep before the alignment"];
+    bump(input_rejections_, "lidar sweep before the alignment");
     return;
   }
   if (t < nav_.t - 1e-6) {
-    ++input_rejections_["lidar sweep older than the filter time"];
+    bump(input_rejections_, "lidar sweep older than the filter time");
     return;
   }
   have_lidar_t_ = true;
   last_lidar_t_ = t;
-  Pending p;
+  if (std::abs(t - nav_.t) <= 1e-6) {
+    apply_lidar(sweep);
+    return;
+  }
+  Pending& p = free_slot();  // (a kept slot: the copy reuses its buffers)
   p.kind = Pending::kLidar;
   p.t = t;
   p.sweep = sweep;
-  if (std::abs(t - nav_.t) <= 1e-6) apply(p);
-  else queue(std::move(p));
+  queue(p);
 }
 
 bool InsEstimator::sweep_motion(const LidarSweep& sweep) {
@@ -116,7 +119,7 @@ void InsEstimator::apply_lidar(const LidarSweep& sweep) {
     if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && std::isfinite(p.time)) work.points.push_back(p);
     else ++bad;
   }
-  if (bad > 0) input_rejections_["lidar points with a non-finite value (dropped)"] += bad;
+  if (bad > 0) bump(input_rejections_, "lidar points with a non-finite value (dropped)", bad);
   if (work.points.empty()) {
     record_skip("lidar", "no finite point");
     return;
@@ -137,9 +140,9 @@ void InsEstimator::apply_lidar(const LidarSweep& sweep) {
     return;
   }
   const LidarFrameResult r = lidar_->process(state_, nav_.t, nav_.R_e_b, nav_.p_ecef, ins_idx::kAtt, ins_idx::kPos, features_);
-  if (r.outliers > 0) rejections_["lidar correspondences beyond the robust spread (moving objects, wrong matches)"] += r.outliers;
-  if (r.gated > 0) rejections_["lidar correspondences outside the chi-square gate"] += r.gated;
-  if (r.degenerate_pairs > 0) ++epoch_failures_["lidar frame degenerate (only the constrained directions updated)"];
+  if (r.outliers > 0) bump(rejections_, "lidar correspondences beyond the robust spread (moving objects, wrong matches)", r.outliers);
+  if (r.gated > 0) bump(rejections_, "lidar correspondences outside the chi-square gate", r.gated);
+  if (r.degenerate_pairs > 0) bump(epoch_failures_, "lidar frame degenerate (only the constrained directions updated)");
   switch (r.outcome) {
     case LidarFrameResult::Outcome::Applied:
       record("lidar", UpdateOutcome::Applied, r.nis, r.rows);

@@ -25,11 +25,11 @@ Eigen::Matrix3d R_ned_at(const Eigen::Vector3d& p_ecef) {
 void InsEstimator::try_align(const GpsTime& t, const Eigen::Vector3d& p_ant, double p_sigma, const std::optional<Eigen::Vector3d>& v,
                              double v_sigma) {
   if (!have_last_imu_ || !window_->full()) {
-    ++epoch_failures_["alignment: waiting for the IMU window (filter.align_window_s)"];
+    bump(epoch_failures_, "alignment: waiting for the IMU window (filter.align_window_s)");
     return;
   }
   if (std::abs(t - last_imu_t_) > 0.5) {
-    ++epoch_failures_["alignment: no IMU data at the GNSS time"];
+    bump(epoch_failures_, "alignment: no IMU data at the GNSS time");
     return;
   }
   const ImuWindowStats w = window_->stats();
@@ -44,7 +44,7 @@ void InsEstimator::try_align(const GpsTime& t, const Eigen::Vector3d& p_ant, dou
     } catch (const Error& e) {
       // A unit mistake (the gravity check): the run cannot align; say why once, keep trying.
       if (epoch_failures_.count("alignment refused: gravity check failed (see warnings)") == 0) warn(e.what());
-      ++epoch_failures_["alignment refused: gravity check failed (see warnings)"];
+      bump(epoch_failures_, "alignment refused: gravity check failed (see warnings)");
       return;
     }
     R_e_b = a.R_e_b;
@@ -56,12 +56,12 @@ void InsEstimator::try_align(const GpsTime& t, const Eigen::Vector3d& p_ant, dou
                                std::to_string(a.euler.pitch * kRadToDeg) + " deg); heading from the GNSS course once moving (" + a.note + ")");
   } else {
     if (!v) {
-      ++epoch_failures_["alignment: moving, no GNSS velocity"];
+      bump(epoch_failures_, "alignment: moving, no GNSS velocity");
       return;
     }
     const auto m = align_from_velocity(*v, v_sigma, p_ant, opt_.ins);
     if (!m) {
-      ++epoch_failures_["alignment: moving below ins.align_min_speed_m_s"];
+      bump(epoch_failures_, "alignment: moving below ins.align_min_speed_m_s");
       return;
     }
     R_e_b = m->R_e_b;

@@ -23,8 +23,13 @@ void VehicleConstraintOptions::load(Config& cfg) {
   cfg.get("vehicle.gate_probability", gate_probability, 0.5, 0.9999999);
 }
 
+const std::vector<std::pair<BlockKey, int>>& VehicleConstraints::ins_block(int n_ins) {
+  ins_block_.assign(1, {{kBlockIns, 0}, n_ins});
+  return ins_block_;
+}
+
 UpdateOutcome VehicleConstraints::zupt(EkfState& state, const NavState& nav, int n_ins, double* nis) {
-  m_.resize(3, {{{kBlockIns, 0}, n_ins}});
+  m_.resize(3, ins_block(n_ins));
   m_.residual() = -nav.v_ecef;
   m_.H().block<3, 3>(0, ins_idx::kVel).setIdentity();
   m_.R().diagonal().setConstant(opt_.zupt_sigma_m_s * opt_.zupt_sigma_m_s);
@@ -32,7 +37,7 @@ UpdateOutcome VehicleConstraints::zupt(EkfState& state, const NavState& nav, int
 }
 
 UpdateOutcome VehicleConstraints::zaru(EkfState& state, const NavState& nav, int n_ins, const Eigen::Vector3d& mean_w_raw, double* nis) {
-  m_.resize(3, {{{kBlockIns, 0}, n_ins}});
+  m_.resize(3, ins_block(n_ins));
   InsJacobian H;
   const Eigen::Vector3d w = gyro_at_rest(nav, &H, n_ins);
   m_.residual() = mean_w_raw - w;
@@ -45,7 +50,7 @@ UpdateOutcome VehicleConstraints::zaru(EkfState& state, const NavState& nav, int
 }
 
 UpdateOutcome VehicleConstraints::nhc(EkfState& state, const NavState& nav, int n_ins, double* nis) {
-  m_.resize(2, {{{kBlockIns, 0}, n_ins}});
+  m_.resize(2, ins_block(n_ins));
   InsJacobian H;
   const Eigen::Vector3d v_b = body_frame_velocity(nav, &H, n_ins);
   m_.residual() = -v_b.tail<2>();

@@ -161,7 +161,13 @@ class InsEstimator final : public Estimator {
   // point, moved to the IMU with the levelled attitude) is published instead, status Single.
   void publish_gnss_fix(const Eigen::Vector3d& p_ant, const Eigen::Matrix3d& cov_ecef, const std::optional<Eigen::Vector3d>& v_ecef,
                         int num_sats);
-  void queue(Pending&& p);
+  // A slot for a measurement to queue (the oldest queued one dropped, counted, when all are taken), and
+  // the queueing of the filled slot in time order.
+  Pending& free_slot();
+  void queue(const Pending& p);
+  // ++m[key] (+= n) without a std::string per call; the stats of an updater.
+  void bump(std::map<std::string, int>& m, const char* key, int n = 1);
+  UpdaterStats& updater_stats(const char* updater);
 
   InsEstimatorOptions opt_;
   InsGnssInputs gnss_;
@@ -214,7 +220,10 @@ class InsEstimator final : public Estimator {
   GpsTime last_imu_t_;
   Eigen::Vector3d w_ib_b_ = Eigen::Vector3d::Zero();  // compensated rate of the last record
   InsMatrix Phi_, Qd_;
-  std::vector<Pending> pending_;  // measurements waiting for the IMU to reach their time (capacity kept)
+  // Measurements waiting for the IMU to reach their time: fixed slots (their buffers kept) and the
+  // indices of the queued ones in time order.
+  std::vector<Pending> pending_slots_;
+  std::vector<int> pending_;
   double next_zupt_t_ = 0.0, next_nhc_t_ = 0.0, next_zaru_t_ = 0.0;  // seconds since the GPS epoch
   int lc_rejected_in_a_row_ = 0;
   double last_output_t_ = -1.0;
@@ -229,6 +238,7 @@ class InsEstimator final : public Estimator {
   int gnss_solutions_ = 0;
   int solutions_ = 0;
   std::vector<std::string> warnings_;
+  std::string key_;  // work buffer of bump()
   void warn(const std::string& w);
 };
 

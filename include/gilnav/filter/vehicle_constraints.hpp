@@ -8,6 +8,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <utility>
+#include <vector>
 
 #include "gilnav/core/chi_square.hpp"
 #include "gilnav/filter/ekf_state.hpp"
@@ -52,6 +54,8 @@ class VehicleConstraints {
   VehicleConstraintOptions opt_;
   ChiSquareGate gate_;
   Measurement m_;
+  std::vector<std::pair<BlockKey, int>> ins_block_;  // {INS block, n_ins}: kept, not built per update
+  const std::vector<std::pair<BlockKey, int>>& ins_block(int n_ins);
 };
 
 }  // namespace gilnav
