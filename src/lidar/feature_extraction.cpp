@@ -63,6 +63,7 @@ struct Scratch {
   std::vector<Eigen::Vector3f> xyz;
   std::vector<unsigned char> flag;  // bit 0 occluded/gap, 1 parallel, 2 edge-suppressed, 3 plane-suppressed
   std::vector<int> sorted;
+  std::vector<int> pos, cand;  // counting-sort cursors, a sector's edge candidates
   // Open-addressing set of voxel keys (linear probing; cleared per sweep).
   struct VoxelSet {
     std::vector<std::uint64_t> slot;
@@ -120,16 +121,20 @@ void extract_features(const std::vector<PointXYZIRT>& points, int rings, const F
   for (int r = 0; r < rings; ++r) s.start[r + 1] += s.start[r];
   s.sorted.resize(static_cast<std::size_t>(kept));
   {
-    std::vector<int> pos(s.start.begin(), s.start.end() - 1);
+    std::vector<int>& pos = s.pos;
+    pos.assign(s.start.begin(), s.start.end() - 1);
     for (int k = 0; k < kept; ++k) s.sorted[pos[points[s.order[k]].ring]++] = s.order[k];
   }
-  std::vector<int> cand;
+  std::vector<int>& cand = s.cand;
   for (int r = 0; r < rings; ++r) {
     const auto b = s.sorted.begin() + s.start[r], e = s.sorted.begin() + s.start[r + 1];
     const int n = static_cast<int>(e - b);
     if (n < 2 * w + 3) continue;
     auto by_time = [&](int a, int c) { return points[a].time < points[c].time; };
-    if (!std::is_sorted(b, e, by_time)) std::stable_sort(b, e, by_time);
+    // A ring holds its points in input order: sorting by (time, index) is the stable sort by time,
+    // without stable_sort's temporary buffer.
+    if (!std::is_sorted(b, e, by_time))
+      std::sort(b, e, [&](int a, int c) { return points[a].time < points[c].time || (points[a].time == points[c].time && a < c); });
     s.range.resize(n);
     s.xyz.resize(n);
     s.curv.assign(n, 0.0f);

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "gilnav/core/buffers.hpp"
 #include "gilnav/core/config.hpp"
 #include "gilnav/core/error.hpp"
 #include "gilnav/lidar/kd_tree.hpp"
@@ -36,10 +37,10 @@ FeatureFrame& FeatureFrame::operator=(FeatureFrame&&) noexcept = default;
 
 void FeatureFrame::build(const FeatureCloud& features) {
   if (!impl_) impl_ = std::make_unique<Impl>();
-  impl_->features.edges.assign(features.edges.begin(), features.edges.end());
-  impl_->features.planes.assign(features.planes.begin(), features.planes.end());
-  impl_->features.edges_dense.assign(features.edges_dense.begin(), features.edges_dense.end());
-  impl_->features.planes_dense.assign(features.planes_dense.begin(), features.planes_dense.end());
+  assign_with_headroom(impl_->features.edges, features.edges);
+  assign_with_headroom(impl_->features.planes, features.planes);
+  assign_with_headroom(impl_->features.edges_dense, features.edges_dense);
+  assign_with_headroom(impl_->features.planes_dense, features.planes_dense);
   impl_->features.candidates = features.candidates;
   impl_->features.rejected_occluded = features.rejected_occluded;
   impl_->features.rejected_parallel = features.rejected_parallel;
@@ -48,6 +49,16 @@ void FeatureFrame::build(const FeatureCloud& features) {
   impl_->plane_pts = fc.planes_dense.empty() ? &fc.planes : &fc.planes_dense;
   impl_->edges.build(*impl_->edge_pts);
   impl_->planes.build(*impl_->plane_pts);
+}
+
+void FeatureFrame::reserve(std::size_t edges, std::size_t planes, std::size_t edges_dense, std::size_t planes_dense) {
+  if (!impl_) impl_ = std::make_unique<Impl>();
+  reserve_with_headroom(impl_->features.edges, edges);
+  reserve_with_headroom(impl_->features.planes, planes);
+  reserve_with_headroom(impl_->features.edges_dense, edges_dense);
+  reserve_with_headroom(impl_->features.planes_dense, planes_dense);
+  impl_->edges.reserve(std::max(edges, edges_dense));
+  impl_->planes.reserve(std::max(planes, planes_dense));
 }
 
 const FeatureCloud& FeatureFrame::features() const {

@@ -4,33 +4,52 @@
 #include <algorithm>
 #include <numeric>
 
+#include "gilnav/core/buffers.hpp"
+
 namespace gilnav {
 namespace {
 constexpr int kLeafSize = 8;
+
+std::size_t max_nodes(std::size_t n) {
+  // A node of more than kLeafSize points splits into halves of at least kLeafSize / 2: at most
+  // 2 n / (kLeafSize / 2) nodes.
+  return 2 * (n / (kLeafSize / 2) + 1);
+}
+
+}  // namespace
+
+void KdTree3::reserve(std::size_t n) {
+  reserve_with_headroom(pts_, n);
+  reserve_with_headroom(sorted_, n);
+  reserve_with_headroom(index_, n);
+  reserve_with_headroom(nodes_, max_nodes(n));
 }
 
 void KdTree3::build(const std::vector<Eigen::Vector3d>& points) {
+  reserve_with_headroom(pts_, points.size());
   pts_.resize(points.size());
   for (std::size_t i = 0; i < points.size(); ++i) pts_[i] = points[i].cast<float>();
   finish_build();
 }
 
 void KdTree3::build(const std::vector<Eigen::Vector3f>& points) {
-  pts_.assign(points.begin(), points.end());
+  assign_with_headroom(pts_, points);
   finish_build();
 }
 
 void KdTree3::finish_build() {
   const int n = static_cast<int>(pts_.size());
+  reserve_with_headroom(index_, pts_.size());
   index_.resize(pts_.size());
   std::iota(index_.begin(), index_.end(), 0);
   nodes_.clear();
-  nodes_.reserve(static_cast<std::size_t>(2 * (n / kLeafSize + 1)));
+  reserve_with_headroom(nodes_, max_nodes(pts_.size()));
   if (n > 0) build_node(0, n);
-  // Points into tree order.
-  std::vector<Eigen::Vector3f> sorted(pts_.size());
-  for (int i = 0; i < n; ++i) sorted[i] = pts_[index_[i]];
-  pts_.swap(sorted);
+  // Points into tree order (through the kept second buffer: both keep their capacity).
+  reserve_with_headroom(sorted_, pts_.size());
+  sorted_.resize(pts_.size());
+  for (int i = 0; i < n; ++i) sorted_[i] = pts_[index_[i]];
+  pts_.swap(sorted_);
 }
 
 int KdTree3::build_node(int begin, int end) {

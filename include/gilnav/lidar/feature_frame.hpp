@@ -5,6 +5,7 @@
 // faster than PCL's KdTreeFLANN in bench/lidar_bench.cpp) is behind the interface (pimpl).
 #pragma once
 
+#include <cstddef>
 #include <memory>
 
 #include "gilnav/lidar/feature_extraction.hpp"
@@ -38,6 +39,9 @@ class FeatureFrame {
   // Copies the features and builds the trees (reusing this object's memory where it can). The trees
   // hold edges_dense / planes_dense where the cloud has them, else edges / planes.
   void build(const FeatureCloud& features);
+  // Room for a cloud of these sizes (edges, planes, edges_dense, planes_dense) without allocating in
+  // build: the frames of a window are sized for the largest cloud seen (grows with headroom).
+  void reserve(std::size_t edges, std::size_t planes, std::size_t edges_dense, std::size_t planes_dense);
   const FeatureCloud& features() const;
 
   // q: a point in this frame's LiDAR frame. False when no line / plane passes the checks.

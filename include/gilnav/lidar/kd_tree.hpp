@@ -16,6 +16,8 @@ class KdTree3 {
   void build(const std::vector<Eigen::Vector3d>& points);
   void build(const std::vector<Eigen::Vector3f>& points);
   std::size_t size() const { return pts_.size(); }
+  // Room for n points without allocating in build (grows with headroom; never shrinks).
+  void reserve(std::size_t n);
 
   // The k nearest points within sqrt(max_d2) of q, nearest first: their indices (into the vector given
   // to build) in idx[0..n), squared distances in d2[0..n); returns n (<= k). k <= 64.
@@ -37,7 +39,7 @@ class KdTree3 {
   std::vector<Node> nodes_;
   std::vector<Eigen::Vector3f> pts_;  // tree order
   std::vector<std::int32_t> index_;   // tree order -> input index
-  std::vector<std::int32_t> order_;   // scratch
+  std::vector<Eigen::Vector3f> sorted_;  // scratch of finish_build (swapped with pts_)
 };
 
 }  // namespace gilnav
