@@ -4,6 +4,7 @@
 #include <cmath>
 #include <utility>
 
+#include "gilnav/core/buffers.hpp"
 #include "gilnav/core/config.hpp"
 #include "gilnav/core/error.hpp"
 #include "gilnav/core/frames.hpp"
@@ -140,14 +141,25 @@ void InsEstimator::fold(const char* updater) {
   }
 }
 
-InsEstimator::Pending& InsEstimator::free_slot() {
+InsEstimator::Pending& InsEstimator::free_slot(int kind) {
   if (pending_.size() == static_cast<size_t>(kPendingSlots)) {
     bump(input_rejections_, "measurement queue full (no IMU samples arriving)");
     pending_.erase(pending_.begin());
   }
+  // The free slot whose buffer for this kind is the largest: sweeps (and epochs) keep going to the
+  // same slots, whose memory has grown to them.
+  const auto room = [kind](const Pending& p) {
+    return kind == Pending::kLidar ? p.sweep.points.capacity() : kind == Pending::kGnss ? p.obs.signals.capacity() : 0;
+  };
+  int best = -1;
   for (int k = 0; k < kPendingSlots; ++k)
-    if (std::find(pending_.begin(), pending_.end(), k) == pending_.end()) return pending_slots_[static_cast<size_t>(k)];
-  throw Error("InsEstimator: no free measurement slot");  // (unreachable: at most kPendingSlots - 1 are queued here)
+    if (std::find(pending_.begin(), pending_.end(), k) == pending_.end() &&
+        (best < 0 || room(pending_slots_[static_cast<size_t>(k)]) > room(pending_slots_[static_cast<size_t>(best)])))
+      best = k;
+  // (best >= 0: at most kPendingSlots - 1 are queued here)
+  Pending& p = pending_slots_[static_cast<size_t>(best)];
+  p.kind = static_cast<Pending::Kind>(kind);
+  return p;
 }
 
 void InsEstimator::queue(const Pending& p) {
@@ -271,9 +283,10 @@ void InsEstimator::feed(const ObsEpoch& ep) {
     apply_gnss(ep);
     return;
   }
-  Pending& p = free_slot();  // (a kept slot: the copy reuses its buffers)
-  p.kind = Pending::kGnss;
+  Pending& p = free_slot(Pending::kGnss);  // (a kept slot: the copy reuses its buffers)
   p.t = ep.time;
+  reserve_with_headroom(p.obs.sats, ep.sats.size());
+  reserve_with_headroom(p.obs.signals, ep.signals.size());
   p.obs = ep;
   queue(p);
 }
@@ -307,8 +320,7 @@ void InsEstimator::feed(const PositionFix& fix) {
     apply_fix(fix);
     return;
   }
-  Pending& p = free_slot();
-  p.kind = Pending::kFix;
+  Pending& p = free_slot(Pending::kFix);
   p.t = fix.t;
   p.fix = fix;
   queue(p);

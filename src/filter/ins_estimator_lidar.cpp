@@ -5,6 +5,7 @@
 #include <cmath>
 #include <utility>
 
+#include "gilnav/core/buffers.hpp"
 #include "gilnav/core/error.hpp"
 #include "gilnav/filter/ins_estimator.hpp"
 #include "ins_pending.hpp"
@@ -53,9 +54,9 @@ void InsEstimator::feed(const LidarSweep& sweep) {
     apply_lidar(sweep);
     return;
   }
-  Pending& p = free_slot();  // (a kept slot: the copy reuses its buffers)
-  p.kind = Pending::kLidar;
+  Pending& p = free_slot(Pending::kLidar);  // (a kept slot: the copy reuses its buffers)
   p.t = t;
+  reserve_with_headroom(p.sweep.points, sweep.points.size());
   p.sweep = sweep;
   queue(p);
 }

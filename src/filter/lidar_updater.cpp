@@ -46,15 +46,16 @@ LidarUpdater::LidarUpdater(const LidarUpdateOptions& opt, const Extrinsic& ext)
   rows_H_.reserve(static_cast<size_t>(6 * opt.window_size));
   rows_r_.reserve(static_cast<size_t>(6 * opt.window_size));
   rows_pair_.reserve(static_cast<size_t>(6 * opt.window_size));
+  window_.reserve(static_cast<size_t>(opt.window_size + 1));
+  spare_.reserve(static_cast<size_t>(opt.window_size + 2));
+  clone_from_.push_back({kBlockIns, 0});
 }
 
 LidarUpdater::~LidarUpdater() = default;
 
 void LidarUpdater::reset() {
-  while (!window_.empty()) {
-    spare_.push_back(std::move(window_.front().frame));
-    window_.pop_front();
-  }
+  for (Clone& c : window_) spare_.push_back(std::move(c.frame));
+  window_.clear();
 }
 
 void LidarUpdater::drop_all(EkfState& state) {
@@ -207,7 +208,7 @@ LidarFrameResult LidarUpdater::process(EkfState& state, const GpsTime& t, const 
   while (static_cast<int>(window_.size()) >= opt_.window_size) {
     state.remove_block({kBlockLidarClone, window_.front().id});
     spare_.push_back(std::move(window_.front().frame));
-    window_.pop_front();
+    window_.erase(window_.begin());  // (the moved-from frames shift down: nothing freed)
   }
   // Drop clones whose blocks the state no longer has (a restart elsewhere).
   window_.erase(std::remove_if(window_.begin(), window_.end(), [&](const Clone& c) { return !state.has({kBlockLidarClone, c.id}); }),
@@ -218,22 +219,23 @@ LidarFrameResult LidarUpdater::process(EkfState& state, const GpsTime& t, const 
   J_clone_.block<3, 3>(3, pos_col).setIdentity();
   Q_clone_.setZero(6, 6);
   const int id = next_id_++;
-  if (!state.augment({kBlockLidarClone, id}, {{kBlockIns, 0}}, J_clone_, Q_clone_)) {
+  if (!state.augment({kBlockLidarClone, id}, clone_from_, J_clone_, Q_clone_)) {
     res.outcome = LidarFrameResult::Outcome::NoRoom;
     return res;
   }
-  Clone cj;
-  cj.id = id;
-  cj.t = t;
+  // The new clone takes a spare frame (its buffers kept); a new one only while the window fills.
+  if (spare_.empty()) spare_.emplace_back();
+  window_.push_back(Clone{id, t, Pose3d{}, std::move(spare_.back())});
+  spare_.pop_back();
+  Clone& cj = window_.back();
   cj.pose.R = R_e_b;
   cj.pose.p = p_ecef;
-  if (!spare_.empty()) {
-    cj.frame = std::move(spare_.back());
-    spare_.pop_back();
-  }
+  // Every frame sized for the largest cloud so far (frames take turns: each would grow on its own).
+  const std::size_t sizes[4] = {features.edges.size(), features.planes.size(), features.edges_dense.size(), features.planes_dense.size()};
+  for (int k = 0; k < 4; ++k) max_sizes_[k] = std::max(max_sizes_[k], sizes[k]);
+  cj.frame.reserve(max_sizes_[0], max_sizes_[1], max_sizes_[2], max_sizes_[3]);
   cj.frame.build(features);
-  window_.push_back(std::move(cj));
-  const Clone& newest = window_.back();
+  const Clone& newest = cj;
   if (!opt_.enabled) {
     res.outcome = LidarFrameResult::Outcome::Disabled;
     return res;

@@ -163,7 +163,7 @@ class InsEstimator final : public Estimator {
                         int num_sats);
   // A slot for a measurement to queue (the oldest queued one dropped, counted, when all are taken), and
   // the queueing of the filled slot in time order.
-  Pending& free_slot();
+  Pending& free_slot(int kind);  // kind: Pending::Kind
   void queue(const Pending& p);
   // ++m[key] (+= n) without a std::string per call; the stats of an updater.
   void bump(std::map<std::string, int>& m, const char* key, int n = 1);

@@ -28,7 +28,6 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <deque>
 #include <map>
 #include <string>
 #include <vector>
@@ -118,8 +117,10 @@ class LidarUpdater {
 
   LidarUpdateOptions opt_;
   Extrinsic ext_;
-  std::deque<Clone> window_;
+  std::vector<Clone> window_;        // oldest first (capacity window_size + 1 kept)
   std::vector<FeatureFrame> spare_;  // frames of marginalised clones, reused
+  std::vector<BlockKey> clone_from_;  // {INS block}: what a clone is augmented from
+  std::size_t max_sizes_[4] = {0, 0, 0, 0};  // largest edges, planes, edges_dense, planes_dense of a frame so far
   int next_id_ = 0;
   // Work: per-pair accumulations, stacked rows.
   Eigen::Matrix<double, 6, 6> A_, B_;
