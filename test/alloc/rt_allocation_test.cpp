@@ -1,11 +1,12 @@
 // The real-time loop's estimator thread allocates nothing per measurement once warmed up: every heap
-// allocation of this test binary is counted per thread (the global operator new is replaced here, which
+// allocation of this test binary is counted per thread (malloc and its family are interposed here, which
 // is why this test is its own executable), and the loop's hook reads the estimator thread's counter.
 #include <gtest/gtest.h>
 
 #include <execinfo.h>
 
 #include <atomic>
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -38,39 +39,42 @@ void note_allocation() {
 }
 }  // namespace
 
-void* operator new(std::size_t n) {
+// Every heap allocation goes through malloc and its family, which this executable interposes (glibc's
+// own entry points stay reachable as __libc_*): operator new and Eigen's aligned_malloc are counted alike.
+extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+void* __libc_memalign(std::size_t, std::size_t);
+void __libc_free(void*);
+
+void* malloc(std::size_t n) {
   note_allocation();
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
+  return __libc_malloc(n);
 }
-void* operator new[](std::size_t n) {
+void* calloc(std::size_t a, std::size_t b) {
   note_allocation();
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
+  return __libc_calloc(a, b);
 }
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  ++t_allocations;
-  return std::malloc(n ? n : 1);
+void* realloc(void* p, std::size_t n) {
+  note_allocation();
+  return __libc_realloc(p, n);
 }
-void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
-  ++t_allocations;
-  return std::malloc(n ? n : 1);
+void free(void* p) { __libc_free(p); }
+void* memalign(std::size_t a, std::size_t n) {
+  note_allocation();
+  return __libc_memalign(a, n);
 }
-void* operator new(std::size_t n, std::align_val_t a) {
-  ++t_allocations;
-  const std::size_t al = static_cast<std::size_t>(a);
-  if (void* p = std::aligned_alloc(al, (n + al - 1) / al * al)) return p;
-  throw std::bad_alloc();
+void* aligned_alloc(std::size_t a, std::size_t n) {
+  note_allocation();
+  return __libc_memalign(a, n);
 }
-void* operator new[](std::size_t n, std::align_val_t a) { return operator new(n, a); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+int posix_memalign(void** p, std::size_t a, std::size_t n) {
+  note_allocation();
+  *p = __libc_memalign(a, n);
+  return *p ? 0 : ENOMEM;
+}
+}  // extern "C"
 
 namespace gilnav {
 namespace {
