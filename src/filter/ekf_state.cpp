@@ -66,6 +66,10 @@ EkfState::EkfState(int capacity)
       u_(Eigen::VectorXd::Zero(capacity)),
       k_(Eigen::VectorXd::Zero(capacity)) {
   blocks_.reserve(static_cast<size_t>(capacity));
+  // The update's and augmentation's work matrices sized for a batch of up to `capacity` rows, so that a
+  // running filter allocates nothing (ensure() grows them only for a larger batch).
+  for (Eigen::MatrixXd* M : {&U_, &S_, &K_, &W_, &T_}) M->resize(capacity, capacity);
+  v_.resize(capacity);
 }
 
 void EkfState::ensure(Eigen::MatrixXd& M, int r, int c) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <utility>
 
 #include "gilnav/core/buffers.hpp"
@@ -82,8 +83,28 @@ void InsEstimator::warn(const std::string& w) {
 }
 
 void InsEstimator::bump(std::map<std::string, int>& m, const char* key, int n) {
-  key_.assign(key);  // (a kept buffer: no std::string per count; the map allocates for a new reason only)
-  m[key_] += n;
+  for (int i = 0; i < reason_used_; ++i) {
+    ReasonCount& r = reason_counts_[static_cast<size_t>(i)];
+    if (r.map == &m && (r.key == key || std::strcmp(r.key, key) == 0)) {
+      r.n += n;
+      return;
+    }
+  }
+  if (reason_used_ < static_cast<int>(reason_counts_.size())) {
+    reason_counts_[static_cast<size_t>(reason_used_++)] = {&m, key, n};
+    return;
+  }
+  m[key] += n;  // more distinct reasons than the table holds: the map (allocates once per reason)
+}
+
+int InsEstimator::counted(const std::map<std::string, int>& m, const char* key) const {
+  int n = 0;
+  for (int i = 0; i < reason_used_; ++i) {
+    const ReasonCount& r = reason_counts_[static_cast<size_t>(i)];
+    if (r.map == &m && std::strcmp(r.key, key) == 0) n += r.n;
+  }
+  const auto it = m.find(key);
+  return n + (it == m.end() ? 0 : it->second);
 }
 
 UpdaterStats& InsEstimator::updater_stats(const char* updater) {
@@ -514,6 +535,15 @@ EstimatorStats InsEstimator::stats() const {
   for (const auto& kv : ignored_) s.input_rejections[kv.first] += kv.second;
   s.epoch_failures = epoch_failures_;
   s.rejections = rejections_;
+  for (int i = 0; i < reason_used_; ++i) {  // the counts of bump()
+    const ReasonCount& r = reason_counts_[static_cast<size_t>(i)];
+    if (r.map == &input_rejections_ || r.map == &ignored_) s.input_rejections[r.key] += r.n;
+    else if (r.map == &epoch_failures_) s.epoch_failures[r.key] += r.n;
+    else if (r.map == &rejections_) s.rejections[r.key] += r.n;
+    else
+      for (const auto& kv : updaters_)
+        if (r.map == &kv.second.rejected) s.updaters[kv.first].rejected[r.key] += r.n;
+  }
   if (ppp_)
     for (const auto& kv : ppp_->rejections()) s.rejections[kv.first] += kv.second;
   if (doppler_)

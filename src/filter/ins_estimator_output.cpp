@@ -43,7 +43,7 @@ void InsEstimator::try_align(const GpsTime& t, const Eigen::Vector3d& p_ant, dou
       a = align_static(w, g, opt_.ins);
     } catch (const Error& e) {
       // A unit mistake (the gravity check): the run cannot align; say why once, keep trying.
-      if (epoch_failures_.count("alignment refused: gravity check failed (see warnings)") == 0) warn(e.what());
+      if (counted(epoch_failures_, "alignment refused: gravity check failed (see warnings)") == 0) warn(e.what());
       bump(epoch_failures_, "alignment refused: gravity check failed (see warnings)");
       return;
     }

@@ -209,6 +209,17 @@ double SppSolver::measurement_variance(const Meas& m, double el_rad) const {
   return var;
 }
 
+namespace {
+// The least squares' matrices with their storage inside (no heap per epoch): at most kSppMaxMeas
+// measurements and 3 + one clock per system unknowns.
+constexpr int kSppMaxMeas = 128;
+constexpr int kSppMaxX = 3 + kNumGnssSystems;
+using MatNX = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kSppMaxMeas, kSppMaxX>;
+using VecN = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kSppMaxMeas, 1>;
+using MatXX = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kSppMaxX, kSppMaxX>;
+using VecX = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kSppMaxX, 1>;
+}  // namespace
+
 bool SppSolver::least_squares(std::vector<Meas>& meas, const GpsTime& t, Eigen::Vector3d& p, SppSolution& sol) const {
   // Unknowns: x, y, z, then one clock per system with a satellite above the mask (the columns are
   // set per iteration, after the elevation mask).
@@ -218,8 +229,12 @@ bool SppSolver::least_squares(std::vector<Meas>& meas, const GpsTime& t, Eigen::
   for (int s = 0; s < kNumGnssSystems; ++s)
     if (sol.has_clock[static_cast<size_t>(s)]) clk[static_cast<size_t>(s)] = sol.clock_m[static_cast<size_t>(s)];
   const double mask = opt_.elevation_mask_deg * kDegToRad;
-  Eigen::MatrixXd& H = H_;
-  Eigen::VectorXd &v = v_, &w = w_;
+  if (meas.size() > static_cast<size_t>(kSppMaxMeas)) {
+    sol.failure = "more satellites than the solver holds (128)";
+    return false;
+  }
+  MatNX H;
+  VecN v, w;
   std::vector<int>& rows = rows_;
   sol.valid = false;
   // Near the Earth's surface the elevation mask and the atmosphere models apply. Once reached, this
@@ -301,15 +316,15 @@ bool SppSolver::least_squares(std::vector<Meas>& meas, const GpsTime& t, Eigen::
       sol.num_used = n;
       return false;
     }
-    const Eigen::MatrixXd Hn = H.topLeftCorner(n, nx);
-    const Eigen::VectorXd vn = v.head(n), wn = w.head(n);
-    const Eigen::MatrixXd N = Hn.transpose() * wn.asDiagonal() * Hn;
-    Eigen::LDLT<Eigen::MatrixXd> ldlt(N);
+    const MatNX Hn = H.topLeftCorner(n, nx);
+    const VecN vn = v.head(n), wn = w.head(n);
+    const MatXX N = Hn.transpose() * wn.asDiagonal() * Hn;
+    Eigen::LDLT<MatXX> ldlt(N);
     if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().array() > 1e-12).all()) {
       sol.failure = "singular geometry";
       return false;
     }
-    const Eigen::VectorXd dx = ldlt.solve(Hn.transpose() * (wn.asDiagonal() * vn));
+    const VecX dx = ldlt.solve(Hn.transpose() * (wn.asDiagonal() * vn));
     p += dx.head<3>();
     for (int s = 0; s < kNumGnssSystems; ++s)
       if (col[static_cast<size_t>(s)] >= 0) clk[static_cast<size_t>(s)] += dx(col[static_cast<size_t>(s)]);
@@ -318,13 +333,13 @@ bool SppSolver::least_squares(std::vector<Meas>& meas, const GpsTime& t, Eigen::
       return false;
     }
     if (dx.head<3>().norm() < 1e-4 && have_position) {
-      const Eigen::MatrixXd Q = ldlt.solve(Eigen::MatrixXd::Identity(nx, nx));
+      const MatXX Q = ldlt.solve(MatXX::Identity(nx, nx));
       sol.cov_ecef = Q.topLeftCorner<3, 3>();
       // Residuals after the final correction: v - H dx.
-      const Eigen::VectorXd r = vn - Hn * dx;
+      const VecN r = vn - Hn * dx;
       sol.chi2 = r.dot(wn.asDiagonal() * r);
       // Normalized residuals: the residual covariance is W^-1 - H N^-1 H^T (Baarda).
-      const Eigen::MatrixXd HQ = Hn * Q;
+      const MatNX HQ = Hn * Q;
       for (int k = 0; k < n; ++k) {
         Meas& mk = meas[static_cast<size_t>(rows[static_cast<size_t>(k)])];
         sol.sats[mk.out_index].residual_m = r(k);
@@ -332,8 +347,8 @@ bool SppSolver::least_squares(std::vector<Meas>& meas, const GpsTime& t, Eigen::
         mk.w_test = qv > 1e-12 ? r(k) / std::sqrt(qv) : 0.0;
       }
       // DOPs from the unweighted geometry.
-      const Eigen::MatrixXd G = Hn.transpose() * Hn;
-      const Eigen::MatrixXd Gi = G.inverse();
+      const MatXX G = Hn.transpose() * Hn;
+      const MatXX Gi = G.inverse();
       sol.pdop = std::sqrt(Gi.topLeftCorner<3, 3>().trace());
       sol.gdop = std::sqrt(Gi.trace());
       sol.p_ecef = p;

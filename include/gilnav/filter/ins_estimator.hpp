@@ -165,8 +165,11 @@ class InsEstimator final : public Estimator {
   // the queueing of the filled slot in time order.
   Pending& free_slot(int kind);  // kind: Pending::Kind
   void queue(const Pending& p);
-  // ++m[key] (+= n) without a std::string per call; the stats of an updater.
+  // ++m[key] (+= n) without allocating: counted in a fixed table (key: a string with static storage, as
+  // every reason is) and folded into the maps by stats(); a map only once the table is full. counted():
+  // the count so far.
   void bump(std::map<std::string, int>& m, const char* key, int n = 1);
+  int counted(const std::map<std::string, int>& m, const char* key) const;
   UpdaterStats& updater_stats(const char* updater);
 
   InsEstimatorOptions opt_;
@@ -238,7 +241,14 @@ class InsEstimator final : public Estimator {
   int gnss_solutions_ = 0;
   int solutions_ = 0;
   std::vector<std::string> warnings_;
-  std::string key_;  // work buffer of bump()
+  std::string key_;  // work buffer of updater_stats()
+  struct ReasonCount {
+    const std::map<std::string, int>* map = nullptr;
+    const char* key = nullptr;
+    int n = 0;
+  };
+  std::array<ReasonCount, 128> reason_counts_{};
+  int reason_used_ = 0;
   void warn(const std::string& w);
 };
 

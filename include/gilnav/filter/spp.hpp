@@ -140,8 +140,6 @@ class SppSolver {
   mutable std::vector<Meas> meas_, trial_meas_;
   mutable SppSolution before_, trial_sol_, best_sol_;
   mutable std::vector<int> rows_;
-  mutable Eigen::MatrixXd H_;
-  mutable Eigen::VectorXd v_, w_;
 };
 
 }  // namespace gilnav
