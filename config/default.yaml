@@ -222,13 +222,14 @@ rt:
   deadline_ms:
     fix: 100
     gnss: 100
-    imu: 25
+    imu: 50
     lidar: 100
   delay_s:
     fix: 0
     gnss: 0
     imu: 0
     lidar: 0
+  estimator_nice: 5
   faults:
     jump_at_s: 0
     jump_s: 0

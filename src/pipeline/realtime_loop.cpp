@@ -1,5 +1,11 @@
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <condition_variable>
+#include <exception>
 #include <memory>
 #include <mutex>
 #include <thread>
@@ -326,7 +332,23 @@ void run_loop(RunSession& r, const std::atomic<bool>* stop, const RtHooks* hooks
     }
     loop.chans.push_back(owned.back().get());
   }
-  loop.run();
+  // The estimator runs on its own thread, below the sensors' priority (as a unit's drivers preempt its
+  // navigation task): a producer due while a LiDAR frame is computed gets the core at once, on one core too.
+  std::exception_ptr loop_error;
+  std::thread estimator([&] {
+    if (opt.estimator_nice > 0) {
+      errno = 0;
+      const int now = ::getpriority(PRIO_PROCESS, static_cast<id_t>(::syscall(SYS_gettid)));
+      if (errno == 0) ::setpriority(PRIO_PROCESS, static_cast<id_t>(::syscall(SYS_gettid)), std::min(19, now + opt.estimator_nice));
+    }
+    try {
+      loop.run();
+    } catch (...) {
+      loop_error = std::current_exception();
+    }
+  });
+  estimator.join();
+  if (loop_error) std::rethrow_exception(loop_error);
   const bool by_signal = stop && stop->load();
   sh.stop_all();
   for (auto& t : threads) t.join();

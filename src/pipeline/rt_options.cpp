@@ -28,6 +28,7 @@ void RtOptions::load(Config& cfg) {
   cfg.get_positive("rt.gap_report_s", gap_report_s);
   cfg.get("rt.health_log", health_log);
   cfg.get_positive("rt.health_period_s", health_period_s);
+  cfg.get("rt.estimator_nice", estimator_nice, 0, 19);
   const std::vector<std::string> sensors{"", "imu", "fix", "gnss", "lidar"};
   cfg.get("rt.faults.stop_sensor", faults.stop_sensor, sensors);
   cfg.get("rt.faults.stop_after_s", faults.stop_after_s, 0.0);

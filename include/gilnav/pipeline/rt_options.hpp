@@ -37,7 +37,7 @@ struct RtOptions {
   // estimator allows (every buffer waits for room instead of dropping: the run equals `replay`).
   double speed = 1.0;
   RtSensorOptions sensor[kRtSensors] = {
-      {4000, 25.0, 0.0},  // imu: never dropped (the producer waits when full)
+      {4000, 50.0, 0.0},  // imu: never dropped (the producer waits when full); waits behind a LiDAR frame and the hold
       {50, 100.0, 0.0},   // fix
       {50, 100.0, 0.0},   // gnss: kept (the producer waits when full)
       {2, 100.0, 0.0},    // lidar: oldest dropped when full
@@ -52,11 +52,14 @@ struct RtOptions {
   // Health: one JSON line per health_period_s [wall s] into DIR/<health_log> ("-": standard error, "": off).
   std::string health_log = "health.jsonl";
   double health_period_s = 1.0;
+  // The estimator thread's nice value above the sensor threads' (0: the same): a sensor due while the
+  // estimator computes gets the core first, as a unit's drivers preempt its navigation task.
+  int estimator_nice = 5;
   RtFaults faults;
 
   const RtSensorOptions& of(RtSensor s) const { return sensor[static_cast<int>(s)]; }
   // Keys: rt.speed, rt.buffer.{imu,fix,gnss,lidar}, rt.deadline_ms.*, rt.delay_s.*, rt.reorder_window_s,
-  // rt.silent_after_s, rt.gap_report_s, rt.health_log, rt.health_period_s, rt.faults.*.
+  // rt.silent_after_s, rt.gap_report_s, rt.health_log, rt.health_period_s, rt.estimator_nice, rt.faults.*.
   void load(Config& cfg);
 };
 
