@@ -77,6 +77,33 @@ TEST(Eval, ConstantOffsetIsReproducedToTheMillimetre) {
   EXPECT_FALSE(c.convergence[1].time_s.has_value());
 }
 
+TEST(Eval, DriftInPercentOfTheDistanceTravelled) {
+  // 1000 m east in 100 s; the estimate drifts north linearly to 5 m at the end (0.5 % of the path) and
+  // peaks at 8 m half way.
+  Truth truth;
+  truth.trajectory = truth_drive(101);
+  Trajectory est = offset(*truth.trajectory, Eigen::Vector3d::Zero());
+  for (size_t i = 0; i < est.epochs.size(); ++i) {
+    TrajectoryEpoch& e = est.epochs[i];
+    const Geodetic g = geodetic_from_ecef(e.p_ecef);
+    const double north = i == 50 ? 8.0 : 0.05 * static_cast<double>(i);
+    e.p_ecef += R_enu_ecef(g.lat, g.lon).transpose() * Eigen::Vector3d(0.0, north, 0.0);
+  }
+  const EvalResult r = evaluate(truth, est, EvalOptions{});
+  EXPECT_NEAR(r.path_length_m, 1000.0, 1e-6);
+  EXPECT_NEAR(r.end_error_h_m, 5.0, 1e-6);
+  EXPECT_NEAR(r.drift_end_percent(), 0.5, 1e-6);
+  EXPECT_NEAR(r.drift_max_percent(), 0.8, 1e-6);
+  // Scored from 50 s on: 500 m.
+  EvalOptions o;
+  o.skip_s = 50.0;
+  EXPECT_NEAR(evaluate(truth, est, o).path_length_m, 500.0, 1e-6);
+  // A static truth has no path: no drift.
+  Truth fixed;
+  fixed.static_p_ecef = truth.trajectory->epochs.front().p_ecef;
+  EXPECT_EQ(evaluate(fixed, est, EvalOptions{}).path_length_m, 0.0);
+}
+
 TEST(Eval, AlternatingErrorsGiveKnownStatistics) {
   Truth truth;
   truth.trajectory = truth_drive(100);

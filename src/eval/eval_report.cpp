@@ -156,6 +156,9 @@ std::string format_eval_table(const EvalResult& r, const std::string& truth_name
   o += strprintf("%-12s %9.3f %9.3f %9.3f %9.3f %9.3f\n", "|U|", r.u.mean, r.u.rms, r.u.std, r.u.max, r.u.p95);
   o += "\n";
   for (const auto& c : r.convergence) o += strprintf("convergence: H < %.2f m from %s\n", c.threshold_m, minutes(c.time_s).c_str());
+  if (r.path_length_m > 0.0)
+    o += strprintf("drift: %.1f m travelled, 2D error at the end %.3f m = %.3f %% of it, max %.3f %%\n", r.path_length_m, r.end_error_h_m,
+                   r.drift_end_percent(), r.drift_max_percent());
   if (r.vel_epochs > 0)
     o += strprintf("velocity (%d epochs) RMSE E/N/U %.3f / %.3f / %.3f m/s, 3D RMS %.3f, max %.3f m/s\n", r.vel_epochs,
               r.vel_rmse_enu.x(), r.vel_rmse_enu.y(), r.vel_rmse_enu.z(), r.vel_rms_3d, r.vel_max_3d);
@@ -189,6 +192,11 @@ std::string format_eval_json(const EvalResult& r) {
   j["max_3d"] = r.d3.max;
   j["std_3d"] = r.d3.std;
   j["p95_u"] = r.u.p95;
+  if (r.path_length_m > 0.0) {
+    j["path_length_m"] = r.path_length_m;
+    j["end_error_2d"] = r.end_error_h_m;
+    j["drift_percent"] = {{"end", r.drift_end_percent()}, {"max", r.drift_max_percent()}};
+  }
   j["max_u"] = r.u.max;
   for (const auto& c : r.convergence) j[convergence_key(c.threshold_m)] = c.time_s ? nlohmann::json(*c.time_s) : nlohmann::json();
   j["window"] = {{"start_week", r.window_start.week()}, {"start_tow", r.window_start.tow()},

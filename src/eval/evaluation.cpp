@@ -150,6 +150,7 @@ EvalResult evaluate(const Truth& truth, const Trajectory& est, const EvalOptions
   Eigen::Vector3d vsq = Eigen::Vector3d::Zero(), asq = Eigen::Vector3d::Zero(), asum = Eigen::Vector3d::Zero();
   double v3sq = 0.0;
   NeesAccumulator nees_pos(3), nees_pos_h(2), nees_vel(3);
+  const TrajectoryEpoch* prev_truth = nullptr;  // the last scored one (path length)
   for (size_t i = 0; i < pairs.size(); ++i) {
     const Eigen::Vector3d p_ref = pairs[i].truth ? pairs[i].truth->p_ecef : *truth.static_p_ecef;
     const Geodetic g = geodetic_from_ecef(p_ref);
@@ -167,6 +168,11 @@ EvalResult evaluate(const Truth& truth, const Trajectory& est, const EvalOptions
     r.max_enu = r.max_enu.cwiseMax(err.cwiseAbs());
     h.push_back(err.head<2>().norm());
     d3.push_back(err.norm());
+    if (pairs[i].truth) {
+      if (prev_truth) r.path_length_m += (pairs[i].truth->p_ecef - prev_truth->p_ecef).norm();
+      prev_truth = pairs[i].truth;
+      r.end_error_h_m = h.back();
+    }
     u.push_back(std::abs(err.z()));
     const TrajectoryEpoch* te = pairs[i].truth;
     if (te && te->v_ecef && pairs[i].est->v_ecef) {

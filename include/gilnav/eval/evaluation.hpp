@@ -73,6 +73,13 @@ struct EvalResult {
   Eigen::Vector3d std_enu = Eigen::Vector3d::Zero();
   Eigen::Vector3d max_enu = Eigen::Vector3d::Zero();  // max |error| per axis
   ScalarStats h, d3, u;                                // horizontal, 3D, |up|
+  // Drift (a trajectory truth only): the truth's path length over the scored epochs and the horizontal
+  // error at the last one; drift in percent of the distance travelled = end_error_h_m / path_length_m,
+  // its worst case h.max / path_length_m (what LiDAR/inertial odometry papers report).
+  double path_length_m = 0.0;
+  double end_error_h_m = 0.0;
+  double drift_end_percent() const { return path_length_m > 0.0 ? 100.0 * end_error_h_m / path_length_m : 0.0; }
+  double drift_max_percent() const { return path_length_m > 0.0 ? 100.0 * h.max / path_length_m : 0.0; }
   std::vector<Convergence> convergence;
   // Velocity (m/s, ENU) and attitude (deg: roll, pitch, heading) errors where both sides have them.
   int vel_epochs = 0;
