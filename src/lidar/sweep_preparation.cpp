@@ -177,41 +177,40 @@ void deskew(std::vector<PointXYZIRT>& points, const SweepMotion& m) {
   // Per-segment work, kept between sweeps (no allocation per sweep once running).
   thread_local std::vector<Eigen::Quaterniond> q;
   thread_local std::vector<char> small;
-  thread_local std::vector<Eigen::Matrix3d> W;  // skew(log(R_k' R_k+1)) per segment
+  thread_local std::vector<Eigen::Vector3d> w;  // log(R_k' R_k+1) per segment
   q.resize(n);
   for (std::size_t k = 0; k < n; ++k) q[k] = Eigen::Quaterniond(m.R_ref_l[k]).normalized();
   small.assign(n, 0);
-  W.assign(n, Eigen::Matrix3d::Zero());
+  w.assign(n, Eigen::Vector3d::Zero());
   for (std::size_t k = 0; k + 1 < n; ++k) {
     small[k] = q[k].angularDistance(q[k + 1]) < 0.05;  // [rad]
-    if (small[k]) W[k] = skew(so3_log(m.R_ref_l[k].transpose() * m.R_ref_l[k + 1]));
+    if (small[k]) w[k] = so3_log(m.R_ref_l[k].transpose() * m.R_ref_l[k + 1]);
   }
   std::size_t seg = 0;
   for (auto& pt : points) {
     const double t = std::isfinite(pt.time) ? double(pt.time) : m.t_s.front();
-    Eigen::Matrix3d R;
-    Eigen::Vector3d p;
+    const Eigen::Vector3d v(pt.x, pt.y, pt.z);
+    Eigen::Vector3d x;
     if (n == 1 || t <= m.t_s.front()) {
-      R = m.R_ref_l.front();
-      p = m.p_ref_l.front();
+      x = m.R_ref_l.front() * v + m.p_ref_l.front();
     } else if (t >= m.t_s.back()) {
-      R = m.R_ref_l.back();
-      p = m.p_ref_l.back();
+      x = m.R_ref_l.back() * v + m.p_ref_l.back();
     } else {
       if (!(m.t_s[seg] <= t && t < m.t_s[seg + 1]))
         seg = static_cast<std::size_t>(std::upper_bound(m.t_s.begin(), m.t_s.end(), t) - m.t_s.begin()) - 1;
       const double a = (t - m.t_s[seg]) / (m.t_s[seg + 1] - m.t_s[seg]);
-      // Between IMU samples the attitude changes by well under a degree: R_k exp(a W) to second order
-      // in the angle (third-order error: 2e-8 rad at 0.3 deg), without a sin / acos per point; larger
-      // steps take the slerp.
+      const Eigen::Vector3d p = (1 - a) * m.p_ref_l[seg] + a * m.p_ref_l[seg + 1];
       if (small[seg]) {
-        const Eigen::Matrix3d aW = a * W[seg];
-        R = m.R_ref_l[seg] * (Eigen::Matrix3d::Identity() + aW + 0.5 * aW * aW);
+        // Between IMU samples the attitude changes by well under a degree: R_k exp(a [w]x) to second
+        // order in the angle (third-order error: 2e-8 rad at 0.3 deg), applied to the point as
+        // v + a w x v + (a w) x (a w x v) / 2, without a sin / acos or a matrix product per point.
+        const Eigen::Vector3d aw = a * w[seg];
+        const Eigen::Vector3d c1 = aw.cross(v);
+        x = m.R_ref_l[seg] * (v + c1 + 0.5 * aw.cross(c1)) + p;
+      } else {  // larger steps take the slerp
+        x = q[seg].slerp(a, q[seg + 1]).toRotationMatrix() * v + p;
       }
-      else R = q[seg].slerp(a, q[seg + 1]).toRotationMatrix();
-      p = (1 - a) * m.p_ref_l[seg] + a * m.p_ref_l[seg + 1];
     }
-    const Eigen::Vector3d x = R * Eigen::Vector3d(pt.x, pt.y, pt.z) + p;
     pt.x = static_cast<float>(x.x());
     pt.y = static_cast<float>(x.y());
     pt.z = static_cast<float>(x.z());
