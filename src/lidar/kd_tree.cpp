@@ -81,12 +81,8 @@ int KdTree3::build_node(int begin, int end) {
   return id;
 }
 
-// rd: squared distance from q to the cell of `node` (sum of off[d]^2, off[d] the distance to the cell's
-// bound along d where q is outside it; Arya and Mount's incremental distance): a far cell is entered only
-// when its whole box can hold a point nearer than the worst kept, which prunes more than the split plane
-// alone and finds the same points.
 template <class Visit>
-void KdTree3::search(int node, const Eigen::Vector3f& q, float& worst, Visit& visit, float rd, float* off) const {
+void KdTree3::search(int node, const Eigen::Vector3f& q, float& worst, Visit& visit) const {
   const Node& nd = nodes_[node];
   if (nd.dim < 0) {
     for (int i = nd.left; i < nd.right; ++i) {
@@ -98,14 +94,8 @@ void KdTree3::search(int node, const Eigen::Vector3f& q, float& worst, Visit& vi
   const float diff = q[nd.dim] - nd.split;
   const int near = diff < 0 ? nd.left : nd.right;
   const int far = diff < 0 ? nd.right : nd.left;
-  search(near, q, worst, visit, rd, off);
-  const float old = off[nd.dim];
-  const float rd_far = rd - old * old + diff * diff;
-  if (rd_far < worst) {
-    off[nd.dim] = diff;
-    search(far, q, worst, visit, rd_far, off);
-    off[nd.dim] = old;
-  }
+  search(near, q, worst, visit);
+  if (diff * diff < worst) search(far, q, worst, visit);
 }
 
 int KdTree3::knn(const Eigen::Vector3f& q, int k, float max_d2, int* idx, float* d2) const {
@@ -125,8 +115,7 @@ int KdTree3::knn(const Eigen::Vector3f& q, int k, float max_d2, int* idx, float*
     idx[j] = i;
     return n < k ? max_d2 : d2[k - 1];
   };
-  float off[3] = {0.0f, 0.0f, 0.0f};
-  search(0, q, worst, visit, 0.0f, off);
+  search(0, q, worst, visit);
   for (int i = 0; i < n; ++i) idx[i] = index_[idx[i]];
   return n;
 }
@@ -139,8 +128,7 @@ int KdTree3::nearest(const Eigen::Vector3f& q, float max_d2, float* d2) const {
     best = i;
     return dd;
   };
-  float off[3] = {0.0f, 0.0f, 0.0f};
-  search(0, q, worst, visit, 0.0f, off);
+  search(0, q, worst, visit);
   if (d2) *d2 = worst;
   return best < 0 ? -1 : index_[best];
 }

@@ -33,7 +33,7 @@ class KdTree3 {
   };
   int build_node(int begin, int end);
   template <class Visit>
-  void search(int node, const Eigen::Vector3f& q, float& worst, Visit& visit, float rd, float* off) const;
+  void search(int node, const Eigen::Vector3f& q, float& worst, Visit& visit) const;
   void finish_build();
 
   std::vector<Node> nodes_;
