@@ -8,7 +8,7 @@
 
 namespace gilnav {
 namespace {
-constexpr int kLeafSize = 8;
+constexpr int kLeafSize = 12;
 
 std::size_t max_nodes(std::size_t n) {
   // A node of more than kLeafSize points splits into halves of at least kLeafSize / 2: at most
