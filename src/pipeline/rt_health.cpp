@@ -41,6 +41,7 @@ RtHealthLog::RtHealthLog(const std::string& path) {
   f_ = std::fopen(path.c_str(), "w");
   if (!f_) throw Error("cannot open the health log '" + path + "' for writing (" + std::strerror(errno) + ")");
   own_ = true;
+  std::setvbuf(f_, iobuf_, _IOFBF, sizeof(iobuf_));  // stdio would allocate its buffer at the first line
 }
 
 RtHealthLog::~RtHealthLog() {

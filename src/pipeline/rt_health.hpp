@@ -34,6 +34,7 @@ class RtHealthLog {
   bool own_ = false;
   long lines_ = 0, failures_ = 0;
   char buf_[8192];
+  char iobuf_[8192];  // the file's stdio buffer
 };
 
 }  // namespace gilnav
