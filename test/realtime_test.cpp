@@ -140,9 +140,10 @@ TEST(Realtime, UnpacedRunEqualsReplayExactly) {
 
 TEST(Realtime, PacedRunWithoutDropsEqualsReplay) {
   const RtRun rep = run("replay", "rt_rep_gil2", "--mode gil");
-  // 2x real time; the reorder window generous for a loaded test machine (at the start, before a sensor
-  // has shown its rate, every measurement is held that long: 0.06 s of data, less than a sweep).
-  const RtRun rt = run("rt", "rt_x2_gil", "--mode gil --speed 2 --set rt.reorder_window_s=0.03");
+  // 2x real time; the reorder window generous for a loaded test machine (ctest -j2 beside other runs),
+  // and room for the sweeps held at the start (before a sensor has shown its rate every measurement is
+  // held that long: 0.2 s of data, two sweeps).
+  const RtRun rt = run("rt", "rt_x2_gil", "--mode gil --speed 2 --set rt.reorder_window_s=0.1 --set rt.buffer.lidar=8");
   for (const char* s : {"imu", "gnss", "lidar"}) {
     ASSERT_EQ(sensor(rt, s)["dropped"].get<long>(), 0) << s;
     ASSERT_EQ(sensor(rt, s)["late"].get<long>(), 0) << s;

@@ -60,9 +60,10 @@ Action add_rt_command(CLI::App& app) {
       throw;
     }
     const RtReport& r = *s.realtime;
-    std::printf("gilnav rt: mode %s, speed %s, %d solutions, %.2f s wall, real-time factor %.1f%s\n", s.mode.c_str(),
-                r.speed > 0 ? std::to_string(r.speed).c_str() : "max", s.solutions, s.wall_time_s, s.realtime_factor,
-                r.stopped_by_signal ? " (stopped by a signal)" : "");
+    char speed_text[32] = "max";
+    if (r.speed > 0) std::snprintf(speed_text, sizeof speed_text, "%gx", r.speed);
+    std::printf("gilnav rt: mode %s, speed %s, %d solutions, %.2f s wall, real-time factor %.1f%s\n", s.mode.c_str(), speed_text,
+                s.solutions, s.wall_time_s, s.realtime_factor, r.stopped_by_signal ? " (stopped by a signal)" : "");
     std::printf("  %-6s %9s %9s %8s %6s %8s %9s %9s %9s\n", "sensor", "received", "fed", "dropped", "late", "misses", "p50_ms", "p99_ms", "max_ms");
     for (const auto& kv : r.sensors) {
       const RtSensorReport& q = kv.second;
