@@ -19,13 +19,7 @@ namespace {
 namespace fs = std::filesystem;
 
 const fs::path& drive_dir() {
-  static const fs::path dir = [] {
-    const fs::path d = test::temp_dir("consistency_partly_blocked");
-    const auto r = test::run("'" + std::string(GILNAV_CLI) + "' sim --scenario partly_blocked --seed 4 --set lidar.enabled=false " +
-                             "--set scenario.duration_s=300 --out '" + d.string() + "'");
-    EXPECT_EQ(r.status, 0) << r.out;
-    return d;
-  }();
+  static const fs::path dir = test::simulated_dataset("consistency_partly_blocked", "partly_blocked", 4, 300, "--set lidar.enabled=false");
   return dir;
 }
 

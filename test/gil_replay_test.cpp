@@ -23,13 +23,7 @@ namespace fs = std::filesystem;
 
 // 40 s of partly_blocked with a VLP-16, seed 21 (not a tuning seed).
 const fs::path& drive_dir() {
-  static const fs::path dir = [] {
-    const fs::path d = test::temp_dir("gil_partly_blocked");
-    const auto r = test::run("'" + std::string(GILNAV_CLI) + "' sim --scenario partly_blocked --seed 21 --set scenario.duration_s=40 --out '" +
-                             d.string() + "'");
-    EXPECT_EQ(r.status, 0) << r.out;
-    return d;
-  }();
+  static const fs::path dir = test::simulated_dataset("gil_partly_blocked", "partly_blocked", 21, 40);
   return dir;
 }
 

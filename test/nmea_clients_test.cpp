@@ -40,19 +40,6 @@ const char* const kPython = "/usr/bin/python3";
 
 bool have(const std::string& tool) { return test::run("command -v " + tool + " >/dev/null").status == 0; }
 
-// A TCP port free at the moment (bound to port 0 and released).
-int free_port() {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
-  socklen_t len = sizeof a;
-  ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
-  ::close(fd);
-  return ntohs(a.sin_port);
-}
-
 // A child process started without a shell where possible, stopped (SIGTERM, then SIGKILL) when this goes.
 class Child {
  public:
@@ -306,7 +293,7 @@ TEST(NmeaClients, GpsdReportsOurFixesFromTheTcpOutput) {
   const RunConfig cfg = test::run_config("output:\n  trajectory_formats: []\n  nmea: ['tcp:127.0.0.1:0']\n  nmea_rate_hz: 100\n");
   SolutionOutputs o(cfg, d.string(), TrajectoryColumns{});
   const int ours = o.nmea_outputs().at(0)->port();
-  const int gpsd_port = free_port();
+  const int gpsd_port = test::free_port();
   const std::string gpsd_bin = fs::exists("/usr/sbin/gpsd") ? "/usr/sbin/gpsd" : "gpsd";
   Child gpsd({gpsd_bin, "-N", "-n", "-S", std::to_string(gpsd_port), "tcp://127.0.0.1:" + std::to_string(ours)});
   ASSERT_TRUE(gpsd.started());

@@ -54,6 +54,19 @@ inline RunConfig run_config(const std::string& yaml) {
   return RunConfig::load(c);
 }
 
+// A loopback TCP port free at the time of the call.
+inline int free_port() {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
+  socklen_t len = sizeof a;
+  ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
+  ::close(fd);
+  return ntohs(a.sin_port);
+}
+
 // A UDP socket bound to a free loopback port (returned in port); -1 on failure.
 inline int udp_receiver(int& port) {
   const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);

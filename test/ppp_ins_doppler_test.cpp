@@ -21,13 +21,7 @@ namespace {
 namespace fs = std::filesystem;
 
 const fs::path& drive_dir() {
-  static const fs::path dir = [] {
-    const fs::path d = test::temp_dir("ppp_ins_doppler_drive");
-    const auto r = test::run("'" + std::string(GILNAV_CLI) + "' sim --scenario hk_canyon --seed 3 --set lidar.enabled=false " +
-                             "--set scenario.duration_s=150 --out '" + d.string() + "'");
-    EXPECT_EQ(r.status, 0) << r.out;
-    return d;
-  }();
+  static const fs::path dir = test::simulated_dataset("ppp_ins_doppler_drive", "hk_canyon", 3, 150, "--set lidar.enabled=false");
   return dir;
 }
 

@@ -29,13 +29,7 @@ namespace fs = std::filesystem;
 
 // 30 s of partly_blocked with a VLP-16, seed 24 (not a tuning seed).
 const fs::path& drive_dir() {
-  static const fs::path dir = [] {
-    const fs::path d = test::temp_dir("rt_drive");
-    const auto r = test::run("'" + std::string(GILNAV_CLI) + "' sim --scenario partly_blocked --seed 24 --set scenario.duration_s=30 --out '" +
-                             d.string() + "'");
-    EXPECT_EQ(r.status, 0) << r.out;
-    return d;
-  }();
+  static const fs::path dir = test::simulated_dataset("rt_drive", "partly_blocked", 24, 30);
   return dir;
 }
 
@@ -252,18 +246,7 @@ TEST(Realtime, SigintLeavesCompleteFiles) {
 TEST(Realtime, StalledNmeaClientDoesNotHoldTheLoop) {
   // A TCP client that connects and never reads (a tiny receive buffer): its sentences are dropped, it
   // is closed after the stall limit, and the loop stays on time: the run equals the replay.
-  int port = 0;
-  {  // a free loopback port
-    const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    socklen_t len = sizeof a;
-    ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
-    ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
-    ::close(fd);
-    port = ntohs(a.sin_port);
-  }
+  const int port = test::free_port();
   const RtRun rep = run("replay", "rt_rep_ppp", "--mode ppp_ins");
   RtRun rt;
   std::thread runner([&] {

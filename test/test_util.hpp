@@ -1,6 +1,8 @@
 // Helpers shared by the tests: temporary folders, writing small files, running the command line.
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -75,5 +77,18 @@ inline bool quick() {
   const char* q = std::getenv("GILNAV_TEST_QUICK");
   return q && *q && std::string(q) != "0";
 }
+
+#ifdef GILNAV_CLI
+// A simulated dataset (`gilnav sim --scenario S --seed N --set scenario.duration_s=D [sets]`) written
+// into a temporary folder named for the test; a failing simulator is a test failure with its output.
+inline std::filesystem::path simulated_dataset(const std::string& name, const std::string& scenario, int seed, int duration_s,
+                                               const std::string& sets = "") {
+  const std::filesystem::path d = temp_dir(name);
+  const RunResult r = run("'" + std::string(GILNAV_CLI) + "' sim --scenario " + scenario + " --seed " + std::to_string(seed) +
+                          " --set scenario.duration_s=" + std::to_string(duration_s) + " " + sets + " --out '" + d.string() + "'");
+  EXPECT_EQ(r.status, 0) << r.out;
+  return d;
+}
+#endif
 
 }  // namespace gilnav::test

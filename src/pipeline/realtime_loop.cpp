@@ -261,6 +261,11 @@ struct RtLoop {
 };
 
 template <class T>
+struct Tag {
+  using type = T;
+};
+
+template <class T>
 std::thread start_producer(MeasurementSource& src, RtTypedChannel<T>& ch, RtShared& sh, std::string& err) {
   return std::thread([&src, &ch, &sh, &err] { produce(src, ch, sh, err); });
 }
@@ -304,31 +309,17 @@ void run_loop(RunSession& r, const std::atomic<bool>* stop, const RtHooks* hooks
     MeasurementSource& src = *r.sources[i];
     const auto sensor = static_cast<RtSensor>(src.priority());
     const RtSensorOptions& so = opt.of(sensor);
+    auto add = [&](auto tag) {
+      using T = typename decltype(tag)::type;
+      auto ch = std::make_unique<RtTypedChannel<T>>(sensor, so);
+      threads.push_back(start_producer(src, *ch, sh, errors[i]));
+      owned.push_back(std::move(ch));
+    };
     switch (sensor) {
-      case RtSensor::Imu: {
-        auto ch = std::make_unique<RtTypedChannel<ImuRecord>>(sensor, so);
-        threads.push_back(start_producer(src, *ch, sh, errors[i]));
-        owned.push_back(std::move(ch));
-        break;
-      }
-      case RtSensor::Fix: {
-        auto ch = std::make_unique<RtTypedChannel<PositionFix>>(sensor, so);
-        threads.push_back(start_producer(src, *ch, sh, errors[i]));
-        owned.push_back(std::move(ch));
-        break;
-      }
-      case RtSensor::Gnss: {
-        auto ch = std::make_unique<RtTypedChannel<ObsEpoch>>(sensor, so);
-        threads.push_back(start_producer(src, *ch, sh, errors[i]));
-        owned.push_back(std::move(ch));
-        break;
-      }
-      case RtSensor::Lidar: {
-        auto ch = std::make_unique<RtTypedChannel<LidarSweep>>(sensor, so);
-        threads.push_back(start_producer(src, *ch, sh, errors[i]));
-        owned.push_back(std::move(ch));
-        break;
-      }
+      case RtSensor::Imu: add(Tag<ImuRecord>{}); break;
+      case RtSensor::Fix: add(Tag<PositionFix>{}); break;
+      case RtSensor::Gnss: add(Tag<ObsEpoch>{}); break;
+      case RtSensor::Lidar: add(Tag<LidarSweep>{}); break;
     }
     loop.chans.push_back(owned.back().get());
   }

@@ -83,13 +83,7 @@ namespace fs = std::filesystem;
 
 // 40 s of partly_blocked with a VLP-16 (seed 23).
 const fs::path& drive_dir() {
-  static const fs::path dir = [] {
-    const fs::path d = test::temp_dir("rt_alloc_drive");
-    const auto r = test::run("'" + std::string(GILNAV_CLI) + "' sim --scenario partly_blocked --seed 23 --set scenario.duration_s=40 --out '" +
-                             d.string() + "'");
-    EXPECT_EQ(r.status, 0) << r.out;
-    return d;
-  }();
+  static const fs::path dir = test::simulated_dataset("rt_alloc_drive", "partly_blocked", 23, 40);
   return dir;
 }
 
