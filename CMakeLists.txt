@@ -33,6 +33,8 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(Boost 1.70 REQUIRED)
+# Ceres Solver: the factor-graph backend (src/fgo); its headers stay inside src/fgo.
+find_package(Ceres 2.1 REQUIRED)
 
 set(GILNAV_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
 
@@ -46,15 +48,16 @@ file(GLOB GILNAV_INS_SOURCES CONFIGURE_DEPENDS src/ins/*.cpp)
 file(GLOB GILNAV_LIDAR_SOURCES CONFIGURE_DEPENDS src/lidar/*.cpp)
 file(GLOB GILNAV_SIM_SOURCES CONFIGURE_DEPENDS src/sim/*.cpp)
 file(GLOB GILNAV_FILTER_SOURCES CONFIGURE_DEPENDS src/filter/*.cpp)
+file(GLOB GILNAV_FGO_SOURCES CONFIGURE_DEPENDS src/fgo/*.cpp)
 file(GLOB GILNAV_PIPELINE_SOURCES CONFIGURE_DEPENDS src/pipeline/*.cpp)
 
 add_library(gilnav
   ${GILNAV_CORE_SOURCES} ${GILNAV_IO_SOURCES} ${GILNAV_GNSS_SOURCES}
-  ${GILNAV_INS_SOURCES} ${GILNAV_LIDAR_SOURCES} ${GILNAV_FILTER_SOURCES} ${GILNAV_SIM_SOURCES} ${GILNAV_PIPELINE_SOURCES} ${GILNAV_EVAL_SOURCES})
+  ${GILNAV_INS_SOURCES} ${GILNAV_LIDAR_SOURCES} ${GILNAV_FILTER_SOURCES} ${GILNAV_FGO_SOURCES} ${GILNAV_SIM_SOURCES} ${GILNAV_PIPELINE_SOURCES} ${GILNAV_EVAL_SOURCES})
 target_include_directories(gilnav PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(gilnav
   PUBLIC Eigen3::Eigen
-  PRIVATE yaml-cpp ZLIB::ZLIB nlohmann_json::nlohmann_json Boost::boost)
+  PRIVATE yaml-cpp ZLIB::ZLIB nlohmann_json::nlohmann_json Boost::boost Ceres::ceres)
 target_compile_options(gilnav PRIVATE ${GILNAV_WARNINGS})
 
 file(GLOB GILNAV_TOOL_SOURCES CONFIGURE_DEPENDS tools/*.cpp)

@@ -12,6 +12,7 @@ PACKAGES=(
   nlohmann-json3-dev     # summary.json / eval --json
   zlib1g-dev             # gzip-compressed RINEX and products
   libboost-math-dev      # chi-square quantiles for innovation gating
+  libceres-dev           # Ceres Solver: the factor-graph backend (fgo_ss, fgo_ds)
   libgtest-dev libgmock-dev  # unit tests
   libbenchmark-dev       # Google Benchmark
   libpcl-dev             # Point Cloud Library: the outside reader of the simulator's PCD scans (tests)

@@ -9,6 +9,8 @@ file(GLOB GILNAV_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_te
 add_executable(gilnav_tests ${GILNAV_TEST_SOURCES})
 target_link_libraries(gilnav_tests PRIVATE gilnav GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_options(gilnav_tests PRIVATE ${GILNAV_WARNINGS})
+# The factor-graph tests check fgo's own Ceres cost functions (private headers in src/fgo).
+target_link_libraries(gilnav_tests PRIVATE Ceres::ceres)
 # PCL only for the outside-reader check of the simulator's PCD files (pcl_reads_pcd_test.cpp); its headers
 # stay out of the library.
 find_package(PCL 1.10 REQUIRED COMPONENTS common io)
