@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <limits>
@@ -241,7 +242,14 @@ TEST(Eval, VelocityAttitudeErrorsAndJsonKeys) {
   EXPECT_NEAR(r.att_rmse_deg.z(), 1.0, 1e-9);
   EXPECT_NEAR(r.att_mean_deg.z(), -1.0, 1e-9);
   EXPECT_NEAR(r.att_rmse_deg.x(), 0.5, 1e-9);
+  // One error angle: heading -1 deg and roll +0.5 deg about perpendicular axes compose to the rotation
+  // with cos(angle / 2) = cos(0.5 deg) cos(0.25 deg) (quaternion product), in every epoch.
+  const double angle_deg = 2.0 * std::acos(std::cos(0.5 * kDegToRad) * std::cos(0.25 * kDegToRad)) * kRadToDeg;
+  EXPECT_NEAR(r.att_rms_angle_deg, angle_deg, 1e-9);
+  EXPECT_NEAR(r.att_max_angle_deg, angle_deg, 1e-9);
   const auto j = nlohmann::json::parse(format_eval_json(r));
+  EXPECT_DOUBLE_EQ(j["att_rms_angle_deg"].get<double>(), r.att_rms_angle_deg);
+  EXPECT_DOUBLE_EQ(j["att_max_angle_deg"].get<double>(), r.att_max_angle_deg);
   for (const char* k : {"epochs", "availability", "rmse_enu", "max_enu", "mean_2d", "max_2d", "std_2d", "mean_3d", "max_3d",
                         "std_3d", "conv_h_0p2_s", "conv_h_0p1_s"})
     EXPECT_TRUE(j.contains(k)) << k;

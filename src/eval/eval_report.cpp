@@ -163,9 +163,10 @@ std::string format_eval_table(const EvalResult& r, const std::string& truth_name
     o += strprintf("velocity (%d epochs) RMSE E/N/U %.3f / %.3f / %.3f m/s, 3D RMS %.3f, max %.3f m/s\n", r.vel_epochs,
               r.vel_rmse_enu.x(), r.vel_rmse_enu.y(), r.vel_rmse_enu.z(), r.vel_rms_3d, r.vel_max_3d);
   if (r.att_epochs > 0)
-    o += strprintf("attitude (%d epochs) RMSE roll/pitch/heading %.3f / %.3f / %.3f deg, max %.3f / %.3f / %.3f deg\n", r.att_epochs,
-              r.att_rmse_deg.x(), r.att_rmse_deg.y(), r.att_rmse_deg.z(), r.att_max_deg.x(), r.att_max_deg.y(),
-              r.att_max_deg.z());
+    o += strprintf("attitude (%d epochs) RMSE roll/pitch/heading %.3f / %.3f / %.3f deg, max %.3f / %.3f / %.3f deg; "
+                   "error angle RMS %.3f, max %.3f deg\n",
+                   r.att_epochs, r.att_rmse_deg.x(), r.att_rmse_deg.y(), r.att_rmse_deg.z(), r.att_max_deg.x(), r.att_max_deg.y(),
+                   r.att_max_deg.z(), r.att_rms_angle_deg, r.att_max_angle_deg);
   o += consistency_table(r);
   if (!r.outages.empty()) o += outage_table(r);
   return o;
@@ -213,6 +214,8 @@ std::string format_eval_json(const EvalResult& r) {
     j["att_rmse_deg"] = vec(r.att_rmse_deg);
     j["att_mean_deg"] = vec(r.att_mean_deg);
     j["att_max_deg"] = vec(r.att_max_deg);
+    j["att_rms_angle_deg"] = r.att_rms_angle_deg;
+    j["att_max_angle_deg"] = r.att_max_angle_deg;
   }
   j["nees_covariance"] = "diagonal_enu";
   j["nees_epochs"] = r.nees_pos.epochs;

@@ -8,6 +8,7 @@
 #include "gilnav/core/config.hpp"
 #include "gilnav/core/error.hpp"
 #include "gilnav/core/frames.hpp"
+#include "gilnav/core/rotation.hpp"
 #include "gilnav/eval/nearest_epoch.hpp"
 
 namespace gilnav {
@@ -148,7 +149,7 @@ EvalResult evaluate(const Truth& truth, const Trajectory& est, const EvalOptions
   std::vector<double> h, d3, u;
   Eigen::Vector3d sum = Eigen::Vector3d::Zero(), sq = Eigen::Vector3d::Zero();
   Eigen::Vector3d vsq = Eigen::Vector3d::Zero(), asq = Eigen::Vector3d::Zero(), asum = Eigen::Vector3d::Zero();
-  double v3sq = 0.0;
+  double v3sq = 0.0, angle_sq = 0.0;
   NeesAccumulator nees_pos(3), nees_pos_h(2), nees_vel(3);
   const TrajectoryEpoch* prev_truth = nullptr;  // the last scored one (path length)
   for (size_t i = 0; i < pairs.size(); ++i) {
@@ -192,6 +193,9 @@ EvalResult evaluate(const Truth& truth, const Trajectory& est, const EvalOptions
       asum += da;
       asq += da.cwiseAbs2();
       r.att_max_deg = r.att_max_deg.cwiseMax(da.cwiseAbs());
+      const double angle_deg = so3_log(R_n_b_from_euler(b).transpose() * R_n_b_from_euler(a)).norm() * kRadToDeg;
+      angle_sq += angle_deg * angle_deg;
+      r.att_max_angle_deg = std::max(r.att_max_angle_deg, angle_deg);
     }
   }
   if (r.epochs == 0) throw Error("no estimate epoch inside the scored window (after --skip)");
@@ -213,6 +217,7 @@ EvalResult evaluate(const Truth& truth, const Trajectory& est, const EvalOptions
   if (r.att_epochs > 0) {
     r.att_mean_deg = asum / r.att_epochs;
     r.att_rmse_deg = (asq / r.att_epochs).cwiseSqrt();
+    r.att_rms_angle_deg = std::sqrt(angle_sq / r.att_epochs);
   }
   // Convergence: the first epoch after which the horizontal error stays below the threshold until the
   // window end, measured from the window start, over every associated epoch of the window.

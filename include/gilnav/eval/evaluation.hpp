@@ -89,6 +89,9 @@ struct EvalResult {
   Eigen::Vector3d att_rmse_deg = Eigen::Vector3d::Zero();
   Eigen::Vector3d att_mean_deg = Eigen::Vector3d::Zero();
   Eigen::Vector3d att_max_deg = Eigen::Vector3d::Zero();
+  // The attitude error as one angle: the rotation between the estimated and the true body attitude
+  // (|so3_log(R_n_b_truth^T R_n_b_est)|), RMS and max over the att_epochs [deg].
+  double att_rms_angle_deg = 0.0, att_max_angle_deg = 0.0;
   // Consistency over the scored epochs (consistency.hpp: diagonal ENU covariance from sd_e/sd_n/sd_u).
   NeesStats nees_pos;    // 3D position
   NeesStats nees_pos_h;  // horizontal position (E, N)
@@ -106,6 +109,7 @@ EvalResult evaluate(const Truth& truth, const Trajectory& est, const EvalOptions
 // Paper-style table, and the JSON object (keys: epochs, truth_epochs, availability, rmse_enu, mean_enu,
 // std_enu, max_enu, mean_2d, rms_2d, max_2d, std_2d, p95_2d, mean_3d, rms_3d, max_3d, std_3d, p95_u,
 // max_u, conv_h_0p2_s, conv_h_0p1_s (null: never), window, no_solution_epochs, vel_*, att_*;
+// att_rms_angle_deg, att_max_angle_deg;
 // consistency, always: nees_covariance ("diagonal_enu"), nees_epochs, nees_no_sigma_epochs,
 // nees_pos_mean, nees_pos_inside_95, nees_pos_below_95, nees_h_epochs, nees_h_mean, nees_h_inside_95,
 // nees_h_below_95 (null when nees_epochs, nees_h_epochs is 0), nees_bounds_95 {dof2, dof3: {lower, upper,
