@@ -55,8 +55,13 @@ void LidarRunOptions::load(Config& cfg) {
   update.load(cfg);
 }
 
+const std::vector<std::string>& run_modes() {
+  static const std::vector<std::string> modes{"spp", "ppp_static", "ppp_kinematic", "ppp_ins", "lc_ins", "ins_only", "gil", "lio"};
+  return modes;
+}
+
 void RunOptions::load(Config& cfg) {
-  cfg.get("run.mode", mode, {"spp", "ppp_static", "ppp_kinematic", "ppp_ins", "lc_ins", "ins_only", "gil", "lio"});
+  cfg.get("run.mode", mode, run_modes());
   std::vector<std::string> win;
   for (const auto& w : outages) win.push_back(std::to_string(w.first) + ":" + std::to_string(w.second));
   cfg.get("run.outages", win);

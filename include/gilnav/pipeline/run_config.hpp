@@ -65,6 +65,9 @@ struct InputOptions {
   void load(Config& cfg);
 };
 
+// The estimator modes run.mode accepts (replay and rt), in this order.
+const std::vector<std::string>& run_modes();
+
 // What to run and over which span.
 struct RunOptions {
   // spp | ppp_static | ppp_kinematic (GNSS only) | ppp_ins | lc_ins | ins_only (INS filters) |
