@@ -65,7 +65,8 @@ add_executable(gilnav_cli ${GILNAV_TOOL_SOURCES})
 set_target_properties(gilnav_cli PROPERTIES OUTPUT_NAME gilnav)
 target_link_libraries(gilnav_cli PRIVATE gilnav CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_options(gilnav_cli PRIVATE ${GILNAV_WARNINGS})
-target_compile_definitions(gilnav_cli PRIVATE GILNAV_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/config/scenarios")
+target_compile_definitions(gilnav_cli PRIVATE GILNAV_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/config/scenarios"
+  GILNAV_SCRIPT_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scripts")
 
 if(GILNAV_BUILD_TESTS)
   enable_testing()

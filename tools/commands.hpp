@@ -23,6 +23,7 @@ Action add_obsstats_command(CLI::App& app);
 Action add_register_command(CLI::App& app);
 Action add_lidarstats_command(CLI::App& app);
 Action add_rt_command(CLI::App& app);
+Action add_bench_command(CLI::App& app);
 
 // Appends the values of a repeatable flag (--outage, --nmea) to the list key they add to (run.outages,
 // output.nmea), after what the file and --set gave it (run_args.cpp).

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   actions["register"] = gilnav::cli::add_register_command(app);
   actions["lidarstats"] = gilnav::cli::add_lidarstats_command(app);
   actions["rt"] = gilnav::cli::add_rt_command(app);
+  actions["bench"] = gilnav::cli::add_bench_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
