@@ -37,6 +37,30 @@ extrinsics:
   R_b_l_row_major: [1, 0, 0, 0, 1, 0, 0, 0, 1]
   p_b_antenna_m: [0, 0, 0]
   p_b_l_m: [0, 0, 0]
+fgo:
+  batch:
+    max_iterations: 30
+    max_time_s: 300
+    multiscan_neighbours: 2
+    outlier_rounds: 3
+    outlier_sigmas: 3
+  factors:
+    gnss: ppp
+    lidar: true
+  gnss_loss_sigmas: 3
+  gnss_outlier_sigmas: 4
+  init_after_s: 5
+  lidar_keyframe_min_interval_s: 0
+  lidar_loss_sigmas: 2
+  lidar_pairs: 3
+  loss: huber
+  max_keyframe_interval_s: 1
+  reintegrate_accel_bias_m_s2: 0.02
+  reintegrate_gyro_bias_deg_h: 20
+  solver:
+    max_iterations: 8
+    max_time_s: 0.1
+  window_size: 10
 filter:
   align_window_s: 1
   max_ambiguities: 60

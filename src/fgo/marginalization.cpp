@@ -29,22 +29,33 @@ std::string block_text(const double* p) {
   return s.str();
 }
 
-// Eigendecomposition of a symmetric PSD matrix keeping the eigenvalues above rel * the largest.
+// Factorisation of a symmetric PSD matrix A ~ W W' with its pseudo-inverse A+ ~ Z Z', from the
+// eigendecomposition of the Jacobi-scaled S^-1/2 A S^-1/2 (S = diag A): eigenvalues above rel * the largest
+// kept. The scaling makes the threshold independent of the blocks' units: a gyro bias over 0.1 s carries
+// 1e13 times the information of a position from code, which a threshold relative to the unscaled largest
+// eigenvalue (1e-12) would throw away.
 struct Spectrum {
-  Eigen::VectorXd values;   // kept eigenvalues
-  Eigen::MatrixXd vectors;  // their eigenvectors (columns)
+  Eigen::MatrixXd W;  // n x k
+  Eigen::MatrixXd Z;  // n x k
+  Eigen::Index size() const { return W.cols(); }
 };
 Spectrum positive_spectrum(const Eigen::MatrixXd& A, double rel) {
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (A + A.transpose()));
+  const Eigen::Index n = A.rows();
+  Eigen::VectorXd d(n);
+  for (Eigen::Index i = 0; i < n; ++i) d[i] = A(i, i) > 0.0 ? std::sqrt(A(i, i)) : 1.0;
+  const Eigen::MatrixXd As = d.cwiseInverse().asDiagonal() * (0.5 * (A + A.transpose())) * d.cwiseInverse().asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(As);
   const Eigen::VectorXd& ev = es.eigenvalues();  // ascending
   const double top = ev.size() > 0 ? ev.maxCoeff() : 0.0;
   Spectrum s;
   if (!(top > 0.0)) return s;
   int first = 0;
   while (first < ev.size() && !(ev[first] > rel * top)) ++first;
-  const int k = static_cast<int>(ev.size()) - first;
-  s.values = ev.tail(k);
-  s.vectors = es.eigenvectors().rightCols(k);
+  const Eigen::Index k = ev.size() - first;
+  const Eigen::VectorXd l = ev.tail(k);
+  const Eigen::MatrixXd V = es.eigenvectors().rightCols(k);
+  s.W = d.asDiagonal() * V * l.cwiseSqrt().asDiagonal();
+  s.Z = d.cwiseInverse().asDiagonal() * V * l.cwiseSqrt().cwiseInverse().asDiagonal();
   return s;
 }
 
@@ -259,20 +270,19 @@ bool Marginalizer::marginalize(const std::vector<double*>& drop, std::string* wh
   const Eigen::MatrixXd H_rm = H_.bottomLeftCorner(k, m);
   Eigen::MatrixXd Hs = H_.bottomRightCorner(k, k);
   Eigen::VectorXd bs = b_.tail(k);
-  if (mm.values.size() > 0) {
-    // H_mm^+ = V diag(1/l) V'; H_rm H_mm^+ H_mr = (H_rm V diag(1/sqrt l)) (...)'
-    const Eigen::MatrixXd A = H_rm * mm.vectors * mm.values.cwiseSqrt().cwiseInverse().asDiagonal();
+  if (mm.size() > 0) {
+    // H_mm^+ = Z Z'; H_rm H_mm^+ H_mr = (H_rm Z) (H_rm Z)'
+    const Eigen::MatrixXd A = H_rm * mm.Z;
     Hs.noalias() -= A * A.transpose();
-    bs.noalias() -= A * (mm.values.cwiseSqrt().cwiseInverse().asDiagonal() * (mm.vectors.transpose() * b_.head(m)));
+    bs.noalias() -= A * (mm.Z.transpose() * b_.head(m));
   }
   if (!Hs.allFinite() || !bs.allFinite()) return fail(why, "Schur complement not finite");
 
   // H* = J0'J0, b* = J0'r0.
   const Spectrum prior = positive_spectrum(Hs, options_.eigenvalue_rel_threshold);
-  if (prior.values.size() == 0) return fail(why, "the prior carries no information (Schur complement is zero)");
-  const Eigen::VectorXd sq = prior.values.cwiseSqrt();
-  Eigen::MatrixXd J0 = sq.asDiagonal() * prior.vectors.transpose();
-  Eigen::VectorXd r0 = sq.cwiseInverse().asDiagonal() * (prior.vectors.transpose() * bs);
+  if (prior.size() == 0) return fail(why, "the prior carries no information (Schur complement is zero)");
+  Eigen::MatrixXd J0 = prior.W.transpose();
+  Eigen::VectorXd r0 = prior.Z.transpose() * bs;
   if (!J0.allFinite() || !r0.allFinite()) return fail(why, "prior not finite");
 
   std::vector<BlockInfo> kept;

@@ -56,7 +56,7 @@ void LidarRunOptions::load(Config& cfg) {
 }
 
 const std::vector<std::string>& run_modes() {
-  static const std::vector<std::string> modes{"spp", "ppp_static", "ppp_kinematic", "ppp_ins", "lc_ins", "ins_only", "gil", "lio"};
+  static const std::vector<std::string> modes{"spp", "ppp_static", "ppp_kinematic", "ppp_ins", "lc_ins", "ins_only", "gil", "lio", "fgo_ss", "fgo_ds"};
   return modes;
 }
 
@@ -123,6 +123,8 @@ RunConfig RunConfig::load(Config& cfg) {
   rc.vehicle.load(cfg);
   rc.imu.load(cfg);
   rc.rt.load(cfg);
+  rc.fgo.load(cfg);
+  rc.fgo.mode = rc.run.fgo_mode() ? rc.run.mode : "fgo_ss";
   cfg.get_positive("doppler.velocity_sigma_m_s", rc.doppler.doppler_sigma_m_s);
   cfg.get_positive("doppler.outlier_sigma_factor", rc.doppler.outlier_sigma_factor);
   rc.doppler.elevation_mask_deg = rc.spp.elevation_mask_deg;

@@ -31,16 +31,18 @@ RunSession::~RunSession() = default;
 
 void RunSession::open_inputs() {
   const bool ins = cfg.run.ins_mode();
-  const bool free_ins = cfg.run.mode == "ins_only" || cfg.run.mode == "lio";  // GNSS only for the alignment
-  const bool use_obs = cfg.run.mode != "lc_ins" && !(free_ins && cfg.input.obs.empty());
-  const bool use_fixes = cfg.run.mode == "lc_ins" || (free_ins && cfg.input.obs.empty());
+  // GNSS only for the alignment:
+  const bool free_ins = cfg.run.mode == "ins_only" || cfg.run.mode == "lio" || cfg.fgo_gnss("none");
+  const bool lc = cfg.run.mode == "lc_ins" || cfg.fgo_gnss("position");
+  const bool use_obs = !lc && !(free_ins && cfg.input.obs.empty());
+  const bool use_fixes = lc || (free_ins && cfg.input.obs.empty());
   if (use_obs && cfg.input.obs.empty()) throw Error("input.obs: no observation file given (mode " + cfg.run.mode + ")");
   if (use_fixes && cfg.input.position_fixes.empty())
     throw Error("input.position_fixes: no position file given (mode " + cfg.run.mode +
                 " needs positions of another solution, e.g. an RTKLIB .pos)");
   if (ins && cfg.imu.file.empty()) throw Error("imu.file: no IMU file given (mode " + cfg.run.mode + ")");
   if (use_obs) {
-    const bool ppp = cfg.run.mode != "spp" && cfg.run.mode != "ins_only" && cfg.run.mode != "lio";
+    const bool ppp = cfg.run.mode != "spp" && !free_ins;
     products = GnssProducts::load(cfg.input, ppp, cfg.ephemeris);
     reader = std::make_unique<RinexObsReader>(cfg.input.obs);
     auto s = std::make_unique<GnssObsSource>(*reader, cfg.run, outages);
@@ -50,7 +52,8 @@ void RunSession::open_inputs() {
   if (use_fixes)
     sources.push_back(std::make_unique<PositionFixSource>(cfg.input.position_fixes, outages, cfg.lc.default_sigma_m,
                                                           cfg.lc.default_velocity_sigma_m_s));
-  if (cfg.run.lidar_mode()) {
+  // The factor graph uses the LiDAR where the input has it and fgo.factors.lidar is on.
+  if (cfg.run.lidar_mode() || (cfg.run.fgo_mode() && cfg.fgo.lidar_factors && !cfg.input.lidar_index.empty())) {
     if (cfg.input.lidar_index.empty())
       throw Error("input.lidar_index: no LiDAR sweep index given (mode " + cfg.run.mode + "; `replay --dataset` sets it from the manifest)");
     sources.push_back(std::make_unique<LidarSweepSource>(cfg.input.lidar_index, cfg.run, cfg.lidar.geometry.rotation_hz));
@@ -79,6 +82,12 @@ void RunSession::make_estimator() {
   InsGnssInputs g;
   if (products) g = products->ins_inputs(header);
   else g.header = header;
+  if (cfg.run.fgo_mode()) {
+    FgoOptions fo = cfg.fgo;
+    if (cfg.input.lidar_index.empty()) fo.lidar_factors = false;
+    est = std::make_unique<FgoEstimator>(fo, ins_estimator_options(cfg), g);
+    return;
+  }
   est = std::make_unique<InsEstimator>(ins_estimator_options(cfg), g);
 }
 
@@ -128,7 +137,7 @@ void RunSession::finish_summary() {
     sum.epochs_solved = ins ? 0 : st.solutions;
     if (ins)
       for (const auto& kv : st.updaters)
-        if (kv.first == "ppp" || kv.first == "position") sum.epochs_solved += kv.second.applied;
+        if (kv.first == "ppp" || kv.first == "position" || kv.first == "fgo_ppp" || kv.first == "fgo_position") sum.epochs_solved += kv.second.applied;
     all.insert(all.end(), st.warnings.begin(), st.warnings.end());
   }
   all.insert(all.end(), loop_warnings.begin(), loop_warnings.end());  // the loop's own (real-time events)

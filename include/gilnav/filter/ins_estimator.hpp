@@ -122,6 +122,8 @@ class InsEstimator final : public Estimator {
   bool publishes_attitude() const override { return true; }
 
   bool aligned() const { return aligned_; }
+  // Aligned with a heading (a MEMS static start: once the GNSS course gave it).
+  bool heading_known() const { return aligned_ && !heading_unknown_; }
   const NavState& nav() const { return nav_; }
   const EkfState& state() const { return state_; }
   int ins_dim() const { return n_; }

@@ -103,6 +103,7 @@ class ImuPreintegration {
   void reintegrate(const Eigen::Vector3d& b_a, const Eigen::Vector3d& b_g);
 
   std::size_t size() const { return records_.v.size(); }  // records integrated
+  const std::vector<ImuRecord>& records() const { return records_.v; }  // the raw records, in order
   std::size_t capacity() const { return capacity_; }
   double dt() const { return T_; }  // sum of the records' dt [s]
   GpsTime t_i() const { return t_i_; }

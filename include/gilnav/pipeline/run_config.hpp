@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "gilnav/eval/evaluation.hpp"
+#include "gilnav/fgo/fgo_estimator.hpp"
 #include "gilnav/filter/ins_estimator.hpp"
 #include "gilnav/filter/position_updater.hpp"
 #include "gilnav/filter/ppp_filter.hpp"
@@ -78,8 +79,9 @@ struct RunOptions {
   // GNSS outages: GPST time-of-week windows "TOW0:TOW1" [s] in which every GNSS input (observations,
   // position fixes) is cut, in every mode (--outage on the command line adds to them).
   std::vector<std::pair<double, double>> outages;
-  bool ins_mode() const { return mode == "ppp_ins" || mode == "lc_ins" || mode == "ins_only" || lidar_mode(); }
+  bool ins_mode() const { return mode == "ppp_ins" || mode == "lc_ins" || mode == "ins_only" || lidar_mode() || fgo_mode(); }
   bool lidar_mode() const { return mode == "gil" || mode == "lio"; }
+  bool fgo_mode() const { return mode == "fgo_ss" || mode == "fgo_ds"; }  // the factor graph (FgoOptions)
   // Keys: run.mode, run.start_week, run.start_tow, run.end_week, run.end_tow, run.interval_s, run.outages
   void load(Config& cfg);
 };
@@ -125,6 +127,10 @@ struct RunConfig {
   ImuInputOptions imu;
   LidarRunOptions lidar;
   RtOptions rt;  // gilnav rt
+  FgoOptions fgo;  // fgo.* (modes fgo_ss, fgo_ds)
+
+  // Which inputs the run reads: the factor graph's follow fgo.factors.*.
+  bool fgo_gnss(const char* kind) const { return run.fgo_mode() && fgo.gnss_factors == kind; }
 
   // Reads every module's section and rejects unknown keys. Throws ConfigError naming key and file:line.
   static RunConfig load(Config& cfg);

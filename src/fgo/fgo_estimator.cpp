@@ -1,0 +1,369 @@
+// FgoEstimator: intake, the initialising filter, keyframes at measurement times, the window solve and
+// the published solution (header: include/gilnav/fgo/fgo_estimator.hpp).
+#include <algorithm>
+#include <cmath>
+
+#include "fgo_impl.hpp"
+#include "gilnav/core/error.hpp"
+#include "gilnav/core/frames.hpp"
+#include "gilnav/core/rotation.hpp"
+#include "gilnav/ins/mechanization.hpp"
+
+namespace gilnav {
+
+using fgo::FactorKind;
+using fgo::Keyframe;
+
+// Before the graph starts, the initialising filter's solutions are the estimator's.
+class FgoEstimator::Impl::Forward final : public SolutionSink {
+ public:
+  explicit Forward(FgoEstimator& o) : o_(o) {}
+  void publish(const TrajectoryEpoch& e) override { o_.publish(e); }
+
+ private:
+  FgoEstimator& o_;
+};
+
+FgoEstimator::Impl::Impl(FgoEstimator& o, const FgoOptions& fo, const InsEstimatorOptions& io, const InsGnssInputs& g)
+    : owner(o), opt(fo), ins(io), gnss(g), noise(PreintegrationNoise::from(io.ins.noise)) {
+  if (opt.mode != "fgo_ss" && opt.mode != "fgo_ds") throw Error("fgo: unknown mode '" + opt.mode + "' (fgo_ss | fgo_ds)");
+  InsEstimatorOptions init_opt = ins;
+  if (opt.gnss_factors == "ppp") init_opt.mode = "ppp_ins";
+  else if (opt.gnss_factors == "position") init_opt.mode = "lc_ins";
+  else init_opt.mode = "ins_only";
+  if (opt.gnss_factors == "ppp") {
+    if (!gnss.header || !gnss.precise) throw Error("fgo.factors.gnss=ppp: needs observations and precise orbits and clocks");
+    builder = std::make_unique<PppObservationBuilder>(ins.ppp, ins.signals, *gnss.precise, gnss.biases, *gnss.header);
+    model = std::make_unique<PppModel>(ins.ppp.model, gnss.antennas, gnss.header->antenna_type, gnss.header->antenna_delta_hen_m);
+    collected.reserve(64);
+  }
+  init = std::make_unique<InsEstimator>(init_opt, gnss);
+  forward = std::make_unique<Forward>(owner);
+  init->set_sink(forward.get());
+  arcs.resize(static_cast<size_t>(kMaxSatIndex));
+  graph = std::make_unique<fgo::WindowGraph>(opt.mode == "fgo_ds");
+}
+
+void FgoEstimator::Impl::warn(const std::string& w) {
+  if (warnings.size() < 200) warnings.push_back(w);
+}
+
+std::unique_ptr<ImuPreintegration> FgoEstimator::Impl::new_preintegration(const GpsTime& t, const NavState& s) const {
+  auto p = std::make_unique<ImuPreintegration>(noise, pre_capacity);
+  p->reset(t, s.b_a, s.b_g);
+  return p;
+}
+
+NavState FgoEstimator::Impl::predicted() const {
+  const Keyframe& kf = *graph->keyframes().back();
+  if (pre->size() == 0) return kf.nav();
+  NavState s = preintegration_predict(*pre, kf.nav());
+  s.t = now;
+  return s;
+}
+
+void FgoEstimator::Impl::start_graph() {
+  const NavState nav = init->nav();
+  const EkfState& st = init->state();
+  Eigen::Matrix<double, 15, 15> P = st.P().topLeftCorner<15, 15>();
+  P = 0.5 * (P + P.transpose());
+  // A floor keeps the prior invertible (a bias the filter has not moved has its initial sigma anyway).
+  for (int i = 0; i < 15; ++i) P(i, i) = std::max(P(i, i), 1e-12);
+  graph->clear();
+  Keyframe& kf = graph->add_keyframe(nav.t, nav, nullptr);
+  graph->add_factor(FactorKind::NavPrior, std::make_unique<fgo::NavPriorFactor>(nav, P), nullptr, {kf.pose, kf.sb}, kf.id);
+  now = nav.t;
+  pre = new_preintegration(now, nav);
+  started = true;
+  latest_zwd = nullptr;
+  for (Arc& a : arcs) a = Arc{};
+  history.clear();
+  push_history(nav);
+  init_stats = init->stats();
+  init.reset();  // from here on the graph estimates alone
+  ++keyframes;
+}
+
+void FgoEstimator::Impl::feed_imu(const ImuRecord& raw) {
+  if (!raw.dtheta_b.allFinite() || !raw.dv_b.allFinite() || !std::isfinite(raw.dt) || !(raw.dt > 0.0)) {
+    count(input_rejections, "imu record with a non-finite value or a non-positive interval");
+    return;
+  }
+  if (!started) {
+    init->feed(raw);
+    if (init->aligned() && init->heading_known()) {
+      if (!aligned_since) aligned_since = init->nav().t;
+      if (init->nav().t - *aligned_since >= opt.init_after_s) {
+        imu_dt = raw.dt;
+        pre_capacity = static_cast<std::size_t>(std::ceil(2.0 * opt.max_keyframe_interval_s / std::max(imu_dt, 1e-4))) + 16;
+        start_graph();
+      }
+    } else {
+      aligned_since.reset();
+    }
+    return;
+  }
+  if (raw.t - raw.dt < now - 1e-6) {
+    count(input_rejections, "imu record older than the graph time");
+    return;
+  }
+  // A gap: the preintegration bridges it as the filter does (constant rates of this record).
+  ImuRecord rec = raw;
+  if (raw.t - raw.dt > now + 1e-6) {
+    count(input_rejections, "imu gap bridged");
+    rec.dt = raw.t - now;
+  }
+  // Measurements inside (now, rec.t]: split the record there, a keyframe at each.
+  while (!queue.empty() && queue.front().t <= rec.t + 1e-9) {
+    const GpsTime tm = std::max(queue.front().t, now);
+    if (tm > now + 1e-9) {
+      ImuRecord first, second;
+      split_increment(rec, tm, &first, &second);
+      pre->integrate(first);
+      now = tm;
+      rec = second;
+    }
+    process_measurement(queue.front().kind);
+    queue.pop_front();
+  }
+  if (rec.dt > 1e-9) {
+    pre->integrate(rec);
+    now = rec.t;
+  }
+  // A keyframe at least every opt.max_keyframe_interval_s (an IMU-only keyframe bounds the preintegration).
+  if (pre->dt() >= opt.max_keyframe_interval_s) after_keyframe(keyframe_now());
+  publish_now(raw);
+}
+
+Keyframe& FgoEstimator::Impl::keyframe_now() {
+  Keyframe& newest = *graph->keyframes().back();
+  if (std::abs(newest.t - now) < 1e-6 || pre->dt() < 1e-6) return newest;
+  const NavState init_state = predicted();
+  const Keyframe* prev = &newest;
+  std::unique_ptr<ImuPreintegration> p = std::move(pre);
+  const ImuPreintegration* pp = p.get();
+  Keyframe& kf = graph->add_keyframe(now, init_state, std::move(p));
+  graph->add_factor(FactorKind::Imu, std::make_unique<fgo::ImuFactor>(pp), nullptr,
+                    {const_cast<double*>(prev->pose), const_cast<double*>(prev->sb), kf.pose, kf.sb}, kf.id);
+  pre = new_preintegration(now, init_state);
+  ++keyframes;
+  return kf;
+}
+
+void FgoEstimator::Impl::process_measurement(int kind) {
+  const Pending& m = queue.front();
+  if (kind == 0) gnss_keyframe(m.epoch);
+  else if (kind == 1) position_keyframe(m.fix);
+  else lidar_keyframe(m.sweep);
+}
+
+void FgoEstimator::Impl::after_keyframe(Keyframe& kf) {
+  (void)kf;
+  const auto t0 = std::chrono::steady_clock::now();
+  // Keep the values: a solve that ends with a non-finite state goes back to them.
+  auto& kfs = graph->keyframes();
+  ceres::Solver::Summary s = graph->solve(opt.max_iterations, opt.max_solver_time_s);
+  if (s.termination_type == ceres::FAILURE) count(epoch_failures, "window solve failed (window kept)");
+  else if (s.termination_type == ceres::NO_CONVERGENCE) count(epoch_failures, "window solve not converged in the iteration / time budget");
+  for (int round = 0; round < 2; ++round) {
+    if (gnss_outliers(*kfs.back()) == 0) break;
+    s = graph->solve(opt.max_iterations, opt.max_solver_time_s);
+  }
+  // Re-integration where a keyframe's bias moved far from the preintegration's linearisation point.
+  for (size_t i = 1; i < kfs.size(); ++i) {
+    Keyframe& k = *kfs[i];
+    if (!k.pre) continue;
+    const NavState prev = kfs[i - 1]->nav();
+    if ((prev.b_a - k.pre->b_a0()).norm() > opt.reintegrate_accel_bias_m_s2 || (prev.b_g - k.pre->b_g0()).norm() > opt.reintegrate_gyro_bias_rad_s) {
+      k.pre->reintegrate(prev.b_a, prev.b_g);
+      for (auto& f : graph->factors())
+        if (f->kind == FactorKind::Imu && f->keyframe == k.id) static_cast<fgo::ImuFactor*>(f->cost.get())->refresh();
+      ++reintegrations;
+    }
+  }
+  // The running preintegration from the newest keyframe: its biases too.
+  {
+    const NavState nb = kfs.back()->nav();
+    if ((nb.b_a - pre->b_a0()).norm() > opt.reintegrate_accel_bias_m_s2 || (nb.b_g - pre->b_g0()).norm() > opt.reintegrate_gyro_bias_rad_s)
+      pre->reintegrate(nb.b_a, nb.b_g);
+  }
+  bool finite = true;
+  for (const auto& k : kfs) {
+    for (double v : k->pose) finite = finite && std::isfinite(v);
+    for (double v : k->sb) finite = finite && std::isfinite(v);
+  }
+  if (!finite) {
+    count(epoch_failures, "window solution not finite (graph restarted from the newest finite state)");
+    warn(to_string(kfs.back()->t) + ": window solution not finite; graph restarted");
+    // Restart: the last published state with a wide prior (nothing non-finite is ever published).
+    started = false;
+    aligned_since.reset();
+    InsEstimatorOptions init_opt = ins;
+    init_opt.mode = opt.gnss_factors == "ppp" ? "ppp_ins" : opt.gnss_factors == "position" ? "lc_ins" : "ins_only";
+    init = std::make_unique<InsEstimator>(init_opt, gnss);
+    init->set_sink(forward.get());
+    graph->clear();
+    return;
+  }
+  while (static_cast<int>(kfs.size()) > opt.window_size) {
+    std::string why;
+    if (!graph->marginalize_oldest(&why)) {
+      count(epoch_failures, "marginalisation failed (information of the oldest keyframe dropped)");
+      warn(to_string(kfs.front()->t) + ": marginalisation failed: " + why);
+    }
+  }
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  keyframe_ms_sum += ms;
+  ++keyframe_count;
+  ++keyframe_hist[static_cast<size_t>(std::min(10000.0, std::floor(ms * 10.0)))];
+}
+
+void FgoEstimator::Impl::publish_now(const ImuRecord& raw) {
+  (void)raw;
+  if (!started || opt.mode == "fgo_ds") return;  // fgo_ds publishes its batch solution at the end
+  const NavState s = predicted();
+  if (!s.p_ecef.allFinite() || !s.v_ecef.allFinite() || !s.R_e_b.allFinite()) return;
+  TrajectoryEpoch e;
+  e.t = s.t;
+  e.p_ecef = s.p_ecef;
+  e.v_ecef = s.v_ecef;
+  const Geodetic g = geodetic_from_ecef(s.p_ecef);
+  e.attitude = euler_from_R_n_b(R_ned_ecef(g.lat, g.lon) * s.R_e_b);
+  const bool aided = have_gnss && (s.t - last_gnss_t) <= ins.filter.status_hold_s;
+  e.status = aided ? aided_status : SolutionStatus::DeadReckoning;
+  e.num_sats = aided ? graph->keyframes().back()->num_sats : 0;
+  if (ins.filter.output_interval_s > 0.0) {
+    const double k = std::round(e.t.to_double() / ins.filter.output_interval_s);
+    if (std::abs(e.t.to_double() - k * ins.filter.output_interval_s) > 0.5 * imu_dt) return;
+  }
+  ++solutions;
+  owner.publish(e);
+}
+
+// ------------------------------------------------------------------------------------------ public
+FgoEstimator::FgoEstimator(const FgoOptions& opt, const InsEstimatorOptions& ins, const InsGnssInputs& gnss)
+    : impl_(std::make_unique<Impl>(*this, opt, ins, gnss)) {}
+
+FgoEstimator::~FgoEstimator() = default;
+
+void FgoEstimator::feed(const ImuRecord& imu) { impl_->feed_imu(imu); }
+
+namespace {
+template <class Fill>
+void enqueue(FgoEstimator::Impl& m, int kind, const GpsTime& t, Fill fill) {
+  if (t < m.now - 1e-6) {
+    m.count(m.input_rejections, "measurement older than the graph time");
+    return;
+  }
+  if (m.queue.size() >= 16) {
+    m.queue.pop_front();
+    m.count(m.input_rejections, "measurement queue full (oldest dropped)");
+  }
+  FgoEstimator::Impl::Pending p;
+  p.kind = kind;
+  p.t = t;
+  fill(p);
+  auto it = m.queue.end();
+  while (it != m.queue.begin() && (it - 1)->t > t) --it;
+  m.queue.insert(it, std::move(p));
+}
+}  // namespace
+
+void FgoEstimator::feed(const ObsEpoch& epoch) {
+  Impl& m = *impl_;
+  if (!m.started) {
+    m.init->feed(epoch);
+    return;
+  }
+  if (m.opt.gnss_factors != "ppp") {
+    ++ignored_["gnss epoch not used (fgo.factors.gnss is not ppp)"];
+    return;
+  }
+  enqueue(m, 0, epoch.time, [&](Impl::Pending& p) { p.epoch = epoch; });
+}
+
+void FgoEstimator::feed(const PositionFix& fix) {
+  Impl& m = *impl_;
+  if (!m.started) {
+    m.init->feed(fix);
+    return;
+  }
+  if (m.opt.gnss_factors != "position") {
+    ++ignored_["position fix not used (fgo.factors.gnss is not position)"];
+    return;
+  }
+  enqueue(m, 1, fix.t, [&](Impl::Pending& p) { p.fix = fix; });
+}
+
+void FgoEstimator::feed(const LidarSweep& sweep) {
+  Impl& m = *impl_;
+  if (!m.opt.lidar_factors) {
+    ++ignored_["lidar sweep not used (fgo.factors.lidar off)"];
+    return;
+  }
+  if (sweep.points.empty()) {
+    m.count(m.input_rejections, "lidar sweep empty");
+    return;
+  }
+  if (!std::isfinite(sweep.duration_s) || !(sweep.duration_s > 0.0) || sweep.duration_s > 1.0) {
+    m.count(m.input_rejections, "lidar sweep with a bad duration");
+    return;
+  }
+  if (!m.started) {
+    m.count(m.input_rejections, "lidar sweep before the graph started");
+    return;
+  }
+  const GpsTime t = sweep.t_end();
+  if (m.have_lidar_t && (!(t > m.last_lidar_t) || t - m.last_lidar_t < m.opt.lidar_keyframe_min_interval_s)) {
+    m.count(m.input_rejections, "lidar sweep too close to the previous keyframe sweep (skipped)");
+    return;
+  }
+  enqueue(m, 2, t, [&](Impl::Pending& p) { p.sweep = sweep; });
+}
+
+void FgoEstimator::finish() {
+  Impl& m = *impl_;
+  if (!m.started) {
+    if (m.init) m.init->finish();
+    return;
+  }
+  if (m.queue.size()) m.count(m.input_rejections, "measurement after the last IMU sample (not used)", static_cast<int>(m.queue.size()));
+  m.queue.clear();
+  if (m.opt.mode == "fgo_ds") m.batch_stage();
+}
+
+EstimatorStats FgoEstimator::stats() const {
+  const Impl& m = *impl_;
+  EstimatorStats s;
+  s = m.init ? m.init->stats() : m.init_stats;  // the initialising filter's, then the graph's
+  for (const auto& kv : m.updaters) s.updaters["fgo_" + kv.first] = kv.second;
+  for (const auto& kv : m.rejections) s.rejections[kv.first] += kv.second;
+  for (const auto& kv : m.input_rejections) s.input_rejections[kv.first] += kv.second;
+  for (const auto& kv : ignored_) s.input_rejections[kv.first] += kv.second;
+  for (const auto& kv : m.epoch_failures) s.epoch_failures[kv.first] += kv.second;
+  s.solutions += m.solutions;
+  s.warnings.insert(s.warnings.end(), m.warnings.begin(), m.warnings.end());
+  if (m.builder)
+    for (const auto& kv : m.builder->rejections()) s.rejections[kv.first] += kv.second;
+  if (m.keyframe_count > 0) {
+    s.timing_ms["keyframe_mean_ms"] = m.keyframe_ms_sum / m.keyframe_count;
+    int acc = 0;
+    const int target = static_cast<int>(std::ceil(0.99 * m.keyframe_count));
+    for (size_t i = 0; i < m.keyframe_hist.size(); ++i) {
+      acc += m.keyframe_hist[i];
+      if (acc >= target) {
+        s.timing_ms["keyframe_p99_ms"] = (static_cast<double>(i) + 1.0) / 10.0;
+        break;
+      }
+    }
+    s.timing_ms["keyframes"] = m.keyframes;
+    s.timing_ms["reintegrations"] = m.reintegrations;
+  }
+  if (m.opt.mode == "fgo_ds") {
+    s.timing_ms["batch_ms"] = m.batch_ms;
+    s.timing_ms["batch_keyframes"] = m.batch_keyframes;
+  }
+  return s;
+}
+
+}  // namespace gilnav

@@ -1,0 +1,134 @@
+// FgoEstimator's private state (src/fgo/fgo_*.cpp share it).
+#pragma once
+
+#include <array>
+#include <chrono>
+#include <deque>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "gilnav/fgo/fgo_estimator.hpp"
+#include "gilnav/gnss/ppp_model.hpp"
+#include "gilnav/gnss/ppp_observations.hpp"
+#include "gilnav/ins/preintegration.hpp"
+#include "gilnav/io/lidar_sweep.hpp"
+#include "gilnav/io/rinex_obs.hpp"
+#include "gilnav/lidar/feature_extraction.hpp"
+#include "gilnav/lidar/sweep_preparation.hpp"
+#include "window_graph.hpp"
+
+namespace gilnav {
+
+struct FgoEstimator::Impl {
+  Impl(FgoEstimator& owner, const FgoOptions& o, const InsEstimatorOptions& ins, const InsGnssInputs& gnss);
+
+  // --- intake (fgo_estimator.cpp)
+  void feed_imu(const ImuRecord& raw);
+  void start_graph();
+  void publish_now(const ImuRecord& raw);
+  void process_measurement(int kind);  // the front of the queue, at the current time
+  fgo::Keyframe& keyframe_now();       // a keyframe at the current time (the newest if it is there)
+  void after_keyframe(fgo::Keyframe& kf);  // solve, outliers, re-integration, marginalisation
+  void count(std::map<std::string, int>& m, const std::string& k, int n = 1) { m[k] += n; }
+  void warn(const std::string& w);
+  std::unique_ptr<ImuPreintegration> new_preintegration(const GpsTime& t, const NavState& s) const;
+  NavState predicted() const;  // the newest keyframe carried to the current time
+
+  // --- GNSS (fgo_gnss.cpp)
+  void gnss_keyframe(const ObsEpoch& ep);
+  void position_keyframe(const PositionFix& fix);
+  int gnss_outliers(fgo::Keyframe& kf);  // post-fit test of the keyframe's PPP factors; count removed
+
+  // --- LiDAR (fgo_lidar.cpp)
+  void lidar_keyframe(const LidarSweep& sweep);
+  bool sweep_motion(const LidarSweep& sweep);
+  void push_history(const NavState& s);
+
+  // --- batch (fgo_batch.cpp)
+  void batch_stage();
+  void publish_keyframes_dense(const std::vector<fgo::Keyframe*>& kfs);
+
+  FgoEstimator& owner;
+  FgoOptions opt;
+  InsEstimatorOptions ins;
+  InsGnssInputs gnss;
+  PreintegrationNoise noise;
+
+  // Initialising filter (until the graph starts).
+  std::unique_ptr<InsEstimator> init;
+  EstimatorStats init_stats;  // of the initialising filter(s), kept when it is dropped
+  int reintegrations = 0;
+  class Forward;
+  std::unique_ptr<SolutionSink> forward;
+  bool started = false;
+  std::optional<GpsTime> aligned_since;
+
+  // Graph.
+  std::unique_ptr<fgo::WindowGraph> graph;
+  std::unique_ptr<ImuPreintegration> pre;  // newest keyframe -> now
+  ImuRecord last_raw;
+  bool have_raw = false;
+  GpsTime now;        // time of the last IMU sample integrated
+  double imu_dt = 0.005;
+  std::size_t pre_capacity = 2000;
+
+  // Measurements waiting for the IMU to reach them.
+  struct Pending {
+    int kind = 0;  // 0 GNSS epoch, 1 position fix, 2 LiDAR sweep
+    GpsTime t;
+    ObsEpoch epoch;
+    PositionFix fix;
+    LidarSweep sweep;
+  };
+  std::deque<Pending> queue;
+
+  // PPP front end.
+  std::unique_ptr<PppObservationBuilder> builder;
+  std::unique_ptr<PppModel> model;
+  std::vector<IfObservation> collected;
+  struct Arc {
+    double* amb = nullptr;
+    GpsTime last_seen;
+    double wind_up = 0.0;
+    bool have_wind_up = false;
+    bool reset = false;  // an outlier phase: the next observation starts a new ambiguity
+  };
+  std::vector<Arc> arcs;  // by SatId::index()
+  double* latest_zwd = nullptr;
+  GpsTime latest_zwd_t;
+  double zwd_value = 0.0;
+  GpsTime last_gnss_t;
+  bool have_gnss = false;
+  SolutionStatus aided_status = SolutionStatus::Ppp;
+
+  // LiDAR front end.
+  struct PoseSample {
+    GpsTime t;
+    Eigen::Matrix3d R;
+    Eigen::Vector3d p;
+  };
+  std::deque<PoseSample> history;
+  LidarSweep work;
+  SweepMotion motion;
+  FeatureCloud features;
+  GpsTime last_lidar_t;
+  bool have_lidar_t = false;
+
+  // Stats.
+  std::map<std::string, UpdaterStats> updaters;
+  std::map<std::string, int> rejections, input_rejections, epoch_failures;
+  std::vector<std::string> warnings;
+  std::map<std::string, int> warned;
+  int solutions = 0;
+  int keyframes = 0;
+  std::array<int, 10001> keyframe_hist{};  // 0.1 ms bins
+  double keyframe_ms_sum = 0.0;
+  int keyframe_count = 0;
+  double batch_ms = 0.0;
+  int batch_keyframes = 0;
+};
+
+}  // namespace gilnav
