@@ -187,6 +187,8 @@ void FgoEstimator::Impl::publish_keyframes_dense(const std::vector<Keyframe*>& k
       const double k = std::round(e.t.to_double() / ins.filter.output_interval_s);
       if (std::abs(e.t.to_double() - k * ins.filter.output_interval_s) > 0.5 * imu_dt) return;
     }
+    if (last_published && !(e.t > *last_published)) return;
+    last_published = e.t;
     ++solutions;
     owner.publish(e);
   };

@@ -17,11 +17,15 @@ using fgo::Keyframe;
 // Before the graph starts, the initialising filter's solutions are the estimator's.
 class FgoEstimator::Impl::Forward final : public SolutionSink {
  public:
-  explicit Forward(FgoEstimator& o) : o_(o) {}
-  void publish(const TrajectoryEpoch& e) override { o_.publish(e); }
+  Forward(FgoEstimator& o, FgoEstimator::Impl& m) : o_(o), m_(m) {}
+  void publish(const TrajectoryEpoch& e) override {
+    m_.last_published = e.t;
+    o_.publish(e);
+  }
 
  private:
   FgoEstimator& o_;
+  FgoEstimator::Impl& m_;
 };
 
 FgoEstimator::Impl::Impl(FgoEstimator& o, const FgoOptions& fo, const InsEstimatorOptions& io, const InsGnssInputs& g)
@@ -38,7 +42,7 @@ FgoEstimator::Impl::Impl(FgoEstimator& o, const FgoOptions& fo, const InsEstimat
     collected.reserve(64);
   }
   init = std::make_unique<InsEstimator>(init_opt, gnss);
-  forward = std::make_unique<Forward>(owner);
+  forward = std::make_unique<Forward>(owner, *this);
   init->set_sink(forward.get());
   arcs.resize(static_cast<size_t>(kMaxSatIndex));
   graph = std::make_unique<fgo::WindowGraph>(opt.mode == "fgo_ds");
@@ -236,6 +240,8 @@ void FgoEstimator::Impl::publish_now(const ImuRecord& raw) {
     const double k = std::round(e.t.to_double() / ins.filter.output_interval_s);
     if (std::abs(e.t.to_double() - k * ins.filter.output_interval_s) > 0.5 * imu_dt) return;
   }
+  if (last_published && !(e.t > *last_published)) return;
+  last_published = e.t;
   ++solutions;
   owner.publish(e);
 }

@@ -123,6 +123,7 @@ struct FgoEstimator::Impl {
   std::vector<std::string> warnings;
   std::map<std::string, int> warned;
   int solutions = 0;
+  std::optional<GpsTime> last_published;  // the sink sees increasing stamps only
   int keyframes = 0;
   std::array<int, 10001> keyframe_hist{};  // 0.1 ms bins
   double keyframe_ms_sum = 0.0;
