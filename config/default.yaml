@@ -54,7 +54,7 @@ fgo:
   lidar_loss_sigmas: 2
   lidar_pairs: 3
   loss: huber
-  max_keyframe_interval_s: 1
+  max_keyframe_interval_s: 0.5
   reintegrate_accel_bias_m_s2: 0.02
   reintegrate_gyro_bias_deg_h: 20
   solver:

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "gilnav/core/rotation.hpp"
+#include "gilnav/ins/ins_measurements.hpp"
 
 namespace gilnav::fgo {
 namespace {
@@ -192,6 +193,38 @@ bool PositionFactor::Evaluate(double const* const* x, double* residuals, double*
     J.leftCols<3>() = -sqrt_info_ * skew(lever);
     J.rightCols<3>() = sqrt_info_;
     pose_ambient_jacobian<3>(x[0], J, jacobians[0]);
+  }
+  return true;
+}
+
+bool NhcFactor::Evaluate(double const* const* x, double* residuals, double** jacobians) const {
+  const NavState s = nav_from_blocks(x[0], x[1]);
+  InsJacobian H;
+  const bool want = jacobians && (jacobians[0] || jacobians[1]);
+  const Eigen::Vector3d vb = body_frame_velocity(s, want ? &H : nullptr);
+  residuals[0] = vb.y() * inv_lat_;
+  residuals[1] = vb.z() * inv_vert_;
+  if (!want) return std::isfinite(residuals[0]) && std::isfinite(residuals[1]);
+  Eigen::Matrix<double, 2, 15> J;
+  J.row(0) = H.row(1).head<15>() * inv_lat_;
+  J.row(1) = H.row(2).head<15>() * inv_vert_;
+  Eigen::Matrix<double, 2, 6> Jp;
+  Eigen::Matrix<double, 2, 9> Jsb;
+  split_ins_jacobian<2>(J, &Jp, &Jsb);
+  if (jacobians[0]) pose_ambient_jacobian<2>(x[0], Jp, jacobians[0]);
+  if (jacobians[1]) {
+    Eigen::Map<Eigen::Matrix<double, 2, 9, Eigen::RowMajor>> Jo(jacobians[1]);
+    Jo = Jsb;
+  }
+  return true;
+}
+
+bool ZeroVelocityFactor::Evaluate(double const* const* x, double* residuals, double** jacobians) const {
+  for (int i = 0; i < 3; ++i) residuals[i] = x[0][i] * inv_sigma_;
+  if (jacobians && jacobians[0]) {
+    Eigen::Map<Eigen::Matrix<double, 3, 9, Eigen::RowMajor>> J(jacobians[0]);
+    J.setZero();
+    J.leftCols<3>() = Eigen::Matrix3d::Identity() * inv_sigma_;
   }
   return true;
 }

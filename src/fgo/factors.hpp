@@ -91,6 +91,26 @@ class PositionFactor final : public ceres::SizedCostFunction<3, 7> {
   Eigen::Matrix3d sqrt_info_;
 };
 
+// Vehicle constraints at a keyframe, the EKF's models (ins/ins_measurements.hpp): the non-holonomic
+// constraint (body-frame lateral and vertical velocity about zero while moving; blocks pose, speed/bias)
+// and the zero-velocity update at rest (velocity about zero; block speed/bias).
+class NhcFactor final : public ceres::SizedCostFunction<2, 7, 9> {
+ public:
+  NhcFactor(double sigma_lateral_m_s, double sigma_vertical_m_s) : inv_lat_(1.0 / sigma_lateral_m_s), inv_vert_(1.0 / sigma_vertical_m_s) {}
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
+
+ private:
+  double inv_lat_, inv_vert_;
+};
+class ZeroVelocityFactor final : public ceres::SizedCostFunction<3, 9> {
+ public:
+  explicit ZeroVelocityFactor(double sigma_m_s) : inv_sigma_(1.0 / sigma_m_s) {}
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
+
+ private:
+  double inv_sigma_;
+};
+
 // Random walk of a scalar between two keyframes (the zenith wet delay): (x_j - x_i) / sigma.
 class RandomWalkFactor final : public ceres::SizedCostFunction<1, 1, 1> {
  public:

@@ -151,7 +151,43 @@ Keyframe& FgoEstimator::Impl::keyframe_now() {
                     {const_cast<double*>(prev->pose), const_cast<double*>(prev->sb), kf.pose, kf.sb}, kf.id);
   pre = new_preintegration(now, init_state);
   ++keyframes;
+  vehicle_factors(kf, *pp);
   return kf;
+}
+
+// ZUPT at rest / NHC while moving at the new keyframe (vehicle.*, zupt.*, nhc.*), the EKF's models. The
+// EKF applies them every zupt.interval_s / nhc.interval_s; a keyframe interval dt carries the information
+// of dt / interval of them: the sigma is divided by sqrt of that.
+void FgoEstimator::Impl::vehicle_factors(Keyframe& kf, const ImuPreintegration& p) {
+  const VehicleConstraintOptions& v = ins.vehicle;
+  const NavState s = kf.nav();
+  const double speed = s.v_ecef.norm();
+  // Rest: slow, and the interval's specific force steady and rates small (the alignment's thresholds).
+  bool rest = false;
+  if ((v.zupt || v.zaru) && speed < v.zupt_max_speed_m_s && p.size() >= 2) {
+    double sf = 0.0, sf2 = 0.0, w = 0.0;
+    for (const ImuRecord& r : p.records()) {
+      const double f = ((r.dv_b - s.b_a * r.dt) / r.dt).norm();
+      sf += f;
+      sf2 += f * f;
+      w += ((r.dtheta_b - s.b_g * r.dt) / r.dt).norm();
+    }
+    const double n = static_cast<double>(p.size());
+    const double sd = std::sqrt(std::max(0.0, sf2 / n - (sf / n) * (sf / n)));
+    rest = sd <= ins.ins.align.stationary_max_accel_std && w / n <= ins.ins.align.stationary_max_gyro;
+  }
+  if (rest && v.zupt) {
+    const double share = std::max(1.0, p.dt() / std::max(v.zupt_interval_s, 1e-3));
+    graph->add_factor(FactorKind::Vehicle, std::make_unique<fgo::ZeroVelocityFactor>(v.zupt_sigma_m_s / std::sqrt(share)), nullptr, {kf.sb},
+                      kf.id);
+    ++updaters["zupt"].applied;
+  } else if (v.nhc && speed >= v.nhc_min_speed_m_s) {
+    const double share = std::max(1.0, p.dt() / std::max(v.nhc_interval_s, 1e-3));
+    graph->add_factor(FactorKind::Vehicle,
+                      std::make_unique<fgo::NhcFactor>(v.nhc_lateral_sigma_m_s / std::sqrt(share), v.nhc_vertical_sigma_m_s / std::sqrt(share)),
+                      nullptr, {kf.pose, kf.sb}, kf.id);
+    ++updaters["nhc"].applied;
+  }
 }
 
 void FgoEstimator::Impl::process_measurement(int kind) {

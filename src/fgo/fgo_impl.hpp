@@ -31,7 +31,8 @@ struct FgoEstimator::Impl {
   void publish_now(const ImuRecord& raw);
   void process_measurement(int kind);  // the front of the queue, at the current time
   fgo::Keyframe& keyframe_now();       // a keyframe at the current time (the newest if it is there)
-  void after_keyframe(fgo::Keyframe& kf);  // solve, outliers, re-integration, marginalisation
+  void after_keyframe(fgo::Keyframe& kf);
+  void vehicle_factors(fgo::Keyframe& kf, const ImuPreintegration& p);  // solve, outliers, re-integration, marginalisation
   void count(std::map<std::string, int>& m, const std::string& k, int n = 1) { m[k] += n; }
   void warn(const std::string& w);
   std::unique_ptr<ImuPreintegration> new_preintegration(const GpsTime& t, const NavState& s) const;

@@ -47,7 +47,7 @@ struct FgoOptions {
   std::string gnss_factors = "ppp";  // fgo.factors.gnss: ppp | position | none
   bool lidar_factors = true;         // fgo.factors.lidar (the sweeps of the dataset; off: GNSS + IMU only)
   int lidar_pairs = 3;               // fgo.lidar_pairs: older LiDAR keyframes each new one is matched against
-  double max_keyframe_interval_s = 1.0;  // fgo.max_keyframe_interval_s: an IMU-only keyframe after this long without one
+  double max_keyframe_interval_s = 0.5;  // fgo.max_keyframe_interval_s: an IMU-only keyframe after this long without one
   double lidar_keyframe_min_interval_s = 0.0;  // fgo.lidar_keyframe_min_interval_s: sweeps closer are skipped
   std::string loss = "huber";        // fgo.loss: huber | cauchy | none (GNSS factors; LiDAR: Huber inside)
   double gnss_loss_sigmas = 3.0;     // fgo.gnss_loss_sigmas: where the loss starts [sigma]
