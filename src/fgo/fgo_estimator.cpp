@@ -253,9 +253,7 @@ void FgoEstimator::Impl::after_keyframe(Keyframe& kf) {
     }
   }
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  keyframe_ms_sum += ms;
-  ++keyframe_count;
-  ++keyframe_hist[static_cast<size_t>(std::min(10000.0, std::floor(ms * 10.0)))];
+  solve_time.add(ms);
 }
 
 void FgoEstimator::Impl::publish_now(const ImuRecord& raw) {
@@ -387,19 +385,15 @@ EstimatorStats FgoEstimator::stats() const {
   s.warnings.insert(s.warnings.end(), m.warnings.begin(), m.warnings.end());
   if (m.builder)
     for (const auto& kv : m.builder->rejections()) s.rejections[kv.first] += kv.second;
-  if (m.keyframe_count > 0) {
-    s.timing_ms["keyframe_mean_ms"] = m.keyframe_ms_sum / m.keyframe_count;
-    int acc = 0;
-    const int target = static_cast<int>(std::ceil(0.99 * m.keyframe_count));
-    for (size_t i = 0; i < m.keyframe_hist.size(); ++i) {
-      acc += m.keyframe_hist[i];
-      if (acc >= target) {
-        s.timing_ms["keyframe_p99_ms"] = (static_cast<double>(i) + 1.0) / 10.0;
-        break;
-      }
-    }
+  if (m.solve_time.count > 0) {
+    s.timing_ms["keyframe_mean_ms"] = m.solve_time.mean();
+    s.timing_ms["keyframe_p99_ms"] = m.solve_time.p99();
     s.timing_ms["keyframes"] = m.keyframes;
     s.timing_ms["reintegrations"] = m.reintegrations;
+    if (m.lidar_time.count > 0) {
+      s.timing_ms["lidar_keyframe_mean_ms"] = m.lidar_time.mean();
+      s.timing_ms["lidar_keyframe_p99_ms"] = m.lidar_time.p99();
+    }
   }
   if (m.opt.mode == "fgo_ds") {
     s.timing_ms["batch_ms"] = m.batch_ms;

@@ -1,7 +1,9 @@
 // FgoEstimator's private state (src/fgo/fgo_*.cpp share it).
 #pragma once
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <chrono>
 #include <deque>
 #include <map>
@@ -126,9 +128,27 @@ struct FgoEstimator::Impl {
   int solutions = 0;
   std::optional<GpsTime> last_published;  // the sink sees increasing stamps only
   int keyframes = 0;
-  std::array<int, 10001> keyframe_hist{};  // 0.1 ms bins
-  double keyframe_ms_sum = 0.0;
-  int keyframe_count = 0;
+  // Step times in 0.1 ms bins (bounded memory): the window solve per keyframe, and a LiDAR keyframe as a
+  // whole (de-skew, features, correspondences, solve, marginalisation).
+  struct TimeHistogram {
+    std::array<int, 10001> bins{};
+    double sum_ms = 0.0;
+    int count = 0;
+    void add(double ms) {
+      sum_ms += ms;
+      ++count;
+      ++bins[static_cast<size_t>(std::min(10000.0, std::floor(std::max(ms, 0.0) * 10.0)))];
+    }
+    double mean() const { return count ? sum_ms / count : 0.0; }
+    double p99() const {
+      int acc = 0;
+      const int target = static_cast<int>(std::ceil(0.99 * count));
+      for (size_t i = 0; i < bins.size(); ++i)
+        if ((acc += bins[i]) >= target) return (static_cast<double>(i) + 1.0) / 10.0;
+      return 1000.0;
+    }
+  };
+  TimeHistogram solve_time, lidar_time;
   double batch_ms = 0.0;
   int batch_keyframes = 0;
 };

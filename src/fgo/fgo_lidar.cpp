@@ -2,6 +2,7 @@
 // and point-to-plane / point-to-line factors against the previous LiDAR keyframes of the window,
 // correspondences found and screened as the EKF's LiDAR updater does (lidar.update.*, lidar.match.*).
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include "fgo_impl.hpp"
@@ -73,6 +74,11 @@ bool FgoEstimator::Impl::sweep_motion(const LidarSweep& sweep) {
 }
 
 void FgoEstimator::Impl::lidar_keyframe(const LidarSweep& sweep) {
+  struct Timer {  // the whole keyframe, on every way out
+    TimeHistogram& h;
+    std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
+    ~Timer() { h.add(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count()); }
+  } timer{lidar_time};
   have_lidar_t = true;
   last_lidar_t = sweep.t_end();
   work.points.clear();
