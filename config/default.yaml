@@ -48,10 +48,12 @@ fgo:
     gnss: ppp
     lidar: true
   gnss_loss_sigmas: 3
+  gnss_outlier_rounds: 6
   gnss_outlier_sigmas: 4
   init_after_s: 5
   lidar_keyframe_min_interval_s: 0
   lidar_loss_sigmas: 2
+  lidar_max_correspondences: 200
   lidar_pairs: 3
   loss: huber
   max_keyframe_interval_s: 0.5

@@ -83,6 +83,12 @@ void FgoEstimator::Impl::batch_stage() {
           cr.is_line = true;
           if (map.match_line(point_in_frame(pc, pk, ins.T_b_l, x), u.match, &cr.line)) corr.push_back(cr);
         }
+      if (static_cast<int>(corr.size()) > opt.lidar_max_correspondences) {
+        std::vector<fgo::LidarCorrespondence> even;
+        const double step = static_cast<double>(corr.size()) / opt.lidar_max_correspondences;
+        for (int i = 0; i < opt.lidar_max_correspondences; ++i) even.push_back(corr[static_cast<size_t>(i * step)]);
+        corr.swap(even);
+      }
       if (static_cast<int>(corr.size()) < u.min_correspondences) continue;
       auto f = std::make_unique<fgo::LidarPairFactor>(std::move(corr), ins.T_b_l, u.sigma_line_m, u.sigma_plane_m, opt.lidar_loss_sigmas);
       if (f->compress(c->pose, lidar[k]->pose, u.degeneracy_length_m, u.degeneracy_sigma_m, u.degeneracy_ratio) == 0) continue;

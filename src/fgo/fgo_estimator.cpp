@@ -205,7 +205,7 @@ void FgoEstimator::Impl::after_keyframe(Keyframe& kf) {
   ceres::Solver::Summary s = graph->solve(opt.max_iterations, opt.max_solver_time_s);
   if (s.termination_type == ceres::FAILURE) count(epoch_failures, "window solve failed (window kept)");
   else if (s.termination_type == ceres::NO_CONVERGENCE) count(epoch_failures, "window solve not converged in the iteration / time budget");
-  for (int round = 0; round < 2; ++round) {
+  for (int round = 0; round < opt.gnss_outlier_rounds; ++round) {
     if (gnss_outliers(*kfs.back()) == 0) break;
     s = graph->solve(opt.max_iterations, opt.max_solver_time_s);
   }

@@ -162,6 +162,13 @@ void FgoEstimator::Impl::lidar_keyframe(const LidarSweep& sweep) {
       if (out > 0) count(rejections, "lidar correspondences beyond the robust spread (moving objects, wrong matches)", out);
       corr.swap(kept);
     }
+    if (static_cast<int>(corr.size()) > opt.lidar_max_correspondences) {
+      std::vector<fgo::LidarCorrespondence> even;
+      even.reserve(static_cast<size_t>(opt.lidar_max_correspondences));
+      const double step = static_cast<double>(corr.size()) / opt.lidar_max_correspondences;
+      for (int i = 0; i < opt.lidar_max_correspondences; ++i) even.push_back(corr[static_cast<size_t>(i * step)]);
+      corr.swap(even);
+    }
     if (static_cast<int>(corr.size()) < u.min_correspondences) {
       count(epoch_failures, "lidar pair with too few correspondences");
       continue;

@@ -8,6 +8,7 @@ void FgoOptions::load(Config& cfg) {
   cfg.get("fgo.factors.gnss", gnss_factors, {"ppp", "position", "none"});
   cfg.get("fgo.factors.lidar", lidar_factors);
   cfg.get("fgo.lidar_pairs", lidar_pairs, 1, 50);
+  cfg.get("fgo.lidar_max_correspondences", lidar_max_correspondences, 6, 100000);
   cfg.get("fgo.max_keyframe_interval_s", max_keyframe_interval_s, 0.01, 10.0);
   cfg.get("fgo.lidar_keyframe_min_interval_s", lidar_keyframe_min_interval_s, 0.0, 10.0);
   cfg.get("fgo.loss", loss, {"huber", "cauchy", "none"});
@@ -21,6 +22,7 @@ void FgoOptions::load(Config& cfg) {
   cfg.get("fgo.reintegrate_gyro_bias_deg_h", gyro_deg_h, 1e-3, 1e5);
   reintegrate_gyro_bias_rad_s = gyro_deg_h * 3.14159265358979323846 / 180.0 / 3600.0;
   cfg.get("fgo.gnss_outlier_sigmas", gnss_outlier_sigmas, 1.0, 1e3);
+  cfg.get("fgo.gnss_outlier_rounds", gnss_outlier_rounds, 0, 100);
   cfg.get("fgo.batch.max_iterations", batch_max_iterations, 1, 10000);
   cfg.get("fgo.batch.max_time_s", batch_max_time_s, 0.1, 1e6);
   cfg.get("fgo.batch.outlier_rounds", batch_outlier_rounds, 0, 20);

@@ -47,6 +47,9 @@ struct FgoOptions {
   std::string gnss_factors = "ppp";  // fgo.factors.gnss: ppp | position | none
   bool lidar_factors = true;         // fgo.factors.lidar (the sweeps of the dataset; off: GNSS + IMU only)
   int lidar_pairs = 3;               // fgo.lidar_pairs: older LiDAR keyframes each new one is matched against
+  // fgo.lidar_max_correspondences: per pair, evenly spread over the matched features (the graph evaluates a
+  // pair some hundred times while it is in the window; the EKF once).
+  int lidar_max_correspondences = 200;
   double max_keyframe_interval_s = 0.5;  // fgo.max_keyframe_interval_s: an IMU-only keyframe after this long without one
   double lidar_keyframe_min_interval_s = 0.0;  // fgo.lidar_keyframe_min_interval_s: sweeps closer are skipped
   std::string loss = "huber";        // fgo.loss: huber | cauchy | none (GNSS factors; LiDAR: Huber inside)
@@ -58,6 +61,7 @@ struct FgoOptions {
   double reintegrate_accel_bias_m_s2 = 0.02;  // fgo.reintegrate_accel_bias_m_s2: bias moved this far: re-integrate
   double reintegrate_gyro_bias_rad_s = 20.0 / 3600.0 * 3.14159265358979323846 / 180.0;  // fgo.reintegrate_gyro_bias_deg_h (20)
   double gnss_outlier_sigmas = 4.0;  // fgo.gnss_outlier_sigmas: post-fit |r| beyond this (newest epoch) removed, re-solved
+  int gnss_outlier_rounds = 6;       // fgo.gnss_outlier_rounds: at most this many removed per epoch (the largest first)
   // fgo_ds stage 2.
   int batch_max_iterations = 30;     // fgo.batch.max_iterations (per round)
   double batch_max_time_s = 300.0;   // fgo.batch.max_time_s (all rounds)
