@@ -55,6 +55,7 @@ fgo:
   lidar_pairs: 3
   loss: huber
   max_keyframe_interval_s: 1
+  motion: ins
   reintegrate_accel_bias_m_s2: 0.02
   reintegrate_gyro_bias_deg_h: 20
   solver:

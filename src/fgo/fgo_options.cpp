@@ -5,6 +5,7 @@ namespace gilnav {
 
 void FgoOptions::load(Config& cfg) {
   cfg.get("fgo.window_size", window_size, 2, 1000);
+  cfg.get("fgo.motion", motion, {"ins", "static"});
   cfg.get("fgo.factors.gnss", gnss_factors, {"ppp", "position", "none"});
   cfg.get("fgo.factors.lidar", lidar_factors);
   cfg.get("fgo.lidar_pairs", lidar_pairs, 1, 50);

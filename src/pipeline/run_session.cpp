@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "gilnav/core/error.hpp"
+#include "gilnav/fgo/fgo_static_estimator.hpp"
 #include "gilnav/filter/gnss_estimator.hpp"
 #include "gilnav/filter/ins_estimator.hpp"
 #include "gilnav/gnss/ephemeris.hpp"
@@ -40,7 +41,13 @@ void RunSession::open_inputs() {
   if (use_fixes && cfg.input.position_fixes.empty())
     throw Error("input.position_fixes: no position file given (mode " + cfg.run.mode +
                 " needs positions of another solution, e.g. an RTKLIB .pos)");
-  if (ins && cfg.imu.file.empty()) throw Error("imu.file: no IMU file given (mode " + cfg.run.mode + ")");
+  // fgo.motion: static is the GNSS-only static graph: no IMU, no LiDAR.
+  const bool fgo_static = cfg.run.fgo_mode() && cfg.fgo.motion == "static";
+  if (fgo_static && !cfg.fgo_gnss("ppp"))
+    throw Error("fgo.motion=static: the static graph needs fgo.factors.gnss: ppp (not " + cfg.fgo.gnss_factors + ")");
+  if (fgo_static && !cfg.imu.file.empty())
+    loop_warnings.push_back("imu.file: not read (fgo.motion=static is GNSS only)");
+  if (ins && !fgo_static && cfg.imu.file.empty()) throw Error("imu.file: no IMU file given (mode " + cfg.run.mode + ")");
   if (use_obs) {
     const bool ppp = cfg.run.mode != "spp" && !free_ins;
     products = GnssProducts::load(cfg.input, ppp, cfg.ephemeris);
@@ -53,12 +60,12 @@ void RunSession::open_inputs() {
     sources.push_back(std::make_unique<PositionFixSource>(cfg.input.position_fixes, outages, cfg.lc.default_sigma_m,
                                                           cfg.lc.default_velocity_sigma_m_s));
   // The factor graph uses the LiDAR where the input has it and fgo.factors.lidar is on.
-  if (cfg.run.lidar_mode() || (cfg.run.fgo_mode() && cfg.fgo.lidar_factors && !cfg.input.lidar_index.empty())) {
+  if (cfg.run.lidar_mode() || (cfg.run.fgo_mode() && !fgo_static && cfg.fgo.lidar_factors && !cfg.input.lidar_index.empty())) {
     if (cfg.input.lidar_index.empty())
       throw Error("input.lidar_index: no LiDAR sweep index given (mode " + cfg.run.mode + "; `replay --dataset` sets it from the manifest)");
     sources.push_back(std::make_unique<LidarSweepSource>(cfg.input.lidar_index, cfg.run, cfg.lidar.geometry.rotation_hz));
   }
-  if (ins) {
+  if (ins && !fgo_static) {
     auto s = std::make_unique<ImuSource>(cfg.imu);
     imu_source = s.get();
     sources.push_back(std::move(s));
@@ -82,6 +89,16 @@ void RunSession::make_estimator() {
   InsGnssInputs g;
   if (products) g = products->ins_inputs(header);
   else g.header = header;
+  if (cfg.run.fgo_mode() && cfg.fgo.motion == "static") {
+    GnssEstimatorOptions go;
+    go.mode = "ppp_static";
+    go.signals = cfg.signals;
+    go.spp = cfg.spp;
+    go.ppp = cfg.ppp;
+    go.p_b_antenna_m = cfg.extrinsics.p_b_antenna_m;
+    est = std::make_unique<FgoStaticEstimator>(cfg.fgo, go, g);
+    return;
+  }
   if (cfg.run.fgo_mode()) {
     FgoOptions fo = cfg.fgo;
     if (cfg.input.lidar_index.empty()) fo.lidar_factors = false;

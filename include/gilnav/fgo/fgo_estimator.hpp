@@ -43,6 +43,9 @@ class Config;
 
 struct FgoOptions {
   std::string mode = "fgo_ss";  // fgo_ss | fgo_ds (run.mode)
+  // fgo.motion: ins (INS-driven keyframes, the IMU required) | static (GNSS only, one static position:
+  // FgoStaticEstimator, include/gilnav/fgo/fgo_static_estimator.hpp; no IMU needed)
+  std::string motion = "ins";
   int window_size = 10;           // fgo.window_size: keyframes in the sliding window
   std::string gnss_factors = "ppp";  // fgo.factors.gnss: ppp | position | none
   bool lidar_factors = true;         // fgo.factors.lidar (the sweeps of the dataset; off: GNSS + IMU only)
