@@ -1,14 +1,15 @@
 // The factor graph's cost functions: analytic Jacobians against Ceres' numeric differentiation
 // (ceres::GradientChecker, through the pose manifold), and residuals that vanish at the truth.
-#include <ceres/gradient_checker.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 #include <string>
+#include <utility>
 
 #include "../src/fgo/factors.hpp"
 #include "../src/fgo/pose_manifold.hpp"
+#include "gradient_check.hpp"
 #include "gilnav/core/rotation.hpp"
 #include "gilnav/ins/mechanization.hpp"
 
@@ -20,26 +21,7 @@ void make_pose(double* x, const Eigen::Vector3d& rpy, const Eigen::Vector3d& p) 
 
 bool check(const ceres::CostFunction& f, const std::vector<const ceres::Manifold*>& manifolds, std::vector<double*> params,
            double tol, std::string* err) {
-  ceres::NumericDiffOptions nd;
-  nd.relative_step_size = 1e-7;
-  ceres::GradientChecker checker(&f, &manifolds, nd);
-  ceres::GradientChecker::ProbeResults res;
-  checker.Probe(params.data(), tol, &res);
-  // Compared here with a relative tolerance on entries of size and an absolute one near zero (the checker's
-  // own test is relative only: an exact zero against 1e-12 of numeric noise fails it).
-  bool ok = res.return_value;
-  for (size_t b = 0; b < res.local_jacobians.size(); ++b) {
-    const Eigen::MatrixXd& a = res.local_jacobians[b];
-    const Eigen::MatrixXd& nm = res.local_numeric_jacobians[b];
-    for (Eigen::Index i = 0; i < a.rows(); ++i)
-      for (Eigen::Index j = 0; j < a.cols(); ++j)
-        if (std::abs(a(i, j) - nm(i, j)) > tol * std::max(1.0, std::abs(nm(i, j)))) {
-          ok = false;
-          *err += "block " + std::to_string(b) + " (" + std::to_string(i) + "," + std::to_string(j) + "): analytic " +
-                  std::to_string(a(i, j)) + " numeric " + std::to_string(nm(i, j)) + "\n";
-        }
-  }
-  return ok;
+  return test::gradient_check(f, manifolds, std::move(params), tol, err);
 }
 
 TEST(FgoFactors, PoseManifoldPlusMinusRoundTrip) {
