@@ -107,6 +107,9 @@ ceres::Solver::Summary WindowGraph::solve(int max_iterations, double max_time_s)
   // The step test is relative to |x|, which ECEF positions (6.4e6 m) dominate: the default 1e-8 would stop
   // at steps of decimetres. Convergence is judged by the cost and the gradient instead.
   o.parameter_tolerance = 1e-18;
+  // Levenberg-Marquardt from a wide trust region: near Gauss-Newton from the first step (the window starts
+  // at the prediction, close to the solution; the default radius 1e4 needed all 8 iterations).
+  o.initial_trust_region_radius = 1e10;
   o.function_tolerance = 1e-10;
   o.minimizer_progress_to_stdout = false;
   o.logging_type = ceres::SILENT;

@@ -59,7 +59,8 @@ struct FgoOptions {
   double gnss_loss_sigmas = 3.0;     // fgo.gnss_loss_sigmas: where the loss starts [sigma]
   double lidar_loss_sigmas = 2.0;    // fgo.lidar_loss_sigmas
   int max_iterations = 8;            // fgo.solver.max_iterations (per window solve)
-  double max_solver_time_s = 0.1;    // fgo.solver.max_time_s
+  // fgo.solver.max_time_s: a guard, not a budget (a budget makes the result depend on the machine's load).
+  double max_solver_time_s = 1.0;    // fgo.solver.max_time_s
   double init_after_s = 5.0;         // fgo.init_after_s: filter time after its alignment before the graph starts
   double reintegrate_accel_bias_m_s2 = 0.02;  // fgo.reintegrate_accel_bias_m_s2: bias moved this far: re-integrate
   double reintegrate_gyro_bias_rad_s = 20.0 / 3600.0 * 3.14159265358979323846 / 180.0;  // fgo.reintegrate_gyro_bias_deg_h (20)
