@@ -44,6 +44,12 @@ fgo:
     multiscan_neighbours: 2
     outlier_rounds: 3
     outlier_sigmas: 3
+  dd:
+    base_position_ecef_m: []
+    clock_drift_noise_m_s_per_sqrt_s: 0.5
+    code_sigma_m: 0.3
+    doppler: true
+    doppler_sigma_m_s: 0.03
   factors:
     gnss: ppp
     lidar: true
@@ -62,7 +68,7 @@ fgo:
   reintegrate_gyro_bias_deg_h: 20
   solver:
     max_iterations: 8
-    max_time_s: 0.1
+    max_time_s: 1
   window_size: 10
 filter:
   align_window_s: 1
@@ -87,6 +93,7 @@ imu:
   time_offset_s: 0
   timetag_file: ""
 input:
+  base_obs: ""
   clk: []
   code_biases: []
   lidar_index: ""

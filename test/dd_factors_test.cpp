@@ -111,14 +111,14 @@ TEST(DdFactors, DopplerVanishesAtTruthWithTheLeverRateAndJacobiansMatchNumeric) 
   const Geometry geo;
   DdOptions opt;
   opt.doppler_sigma_b_m_s = 0.03;
-  const std::vector<DopplerRow> rows = doppler_rows(geo.rover, geo.src, SignalPriorities{}, {GnssSystem::GPS}, geo.p_imu, opt);
+  const std::vector<RangeRateRow> rows = doppler_rows(geo.rover, geo.src, SignalPriorities{}, {GnssSystem::GPS}, geo.p_imu, opt);
   ASSERT_EQ(rows.size(), 8u);
   double pose[7], sb[9] = {geo.v_imu.x(), geo.v_imu.y(), geo.v_imu.z(), 0.01, -0.02, 0.03, 1e-4, 2e-4, -1e-4};
   double drift = geo.drift_m_s;
   set_pose(geo.R_e_b, geo.p_imu, pose);
   const double* params[3] = {pose, sb, &drift};
   double worst_with = 0.0, worst_without = 0.0;
-  for (const DopplerRow& row : rows) {
+  for (const RangeRateRow& row : rows) {
     const DopplerFactor f(row, geo.l_b, geo.omega_eb_b), f0(row, geo.l_b);
     double r = 0.0, r0 = 0.0;
     ASSERT_TRUE(f.Evaluate(params, &r, nullptr));
@@ -138,7 +138,7 @@ TEST(DdFactors, DopplerVanishesAtTruthWithTheLeverRateAndJacobiansMatchNumeric) 
   // Ridders' first step of 1e-2 x |x| (0.005 rad on the quaternion, 60 km on the position) ends ~5e-5
   // off here (checked by hand: central differences through PoseManifold::Plus agree to 1e-7); from 1e-4 x |x|.
   PoseManifold m;
-  for (const DopplerRow& row : rows) {
+  for (const RangeRateRow& row : rows) {
     const DopplerFactor f(row, geo.l_b, geo.omega_eb_b);
     std::string err;
     EXPECT_TRUE(test::gradient_check(f, {&m, nullptr, nullptr}, {pose, sb, &drift}, 1e-6, &err, 1e-4)) << row.sat.str() << "\n" << err;
@@ -147,7 +147,7 @@ TEST(DdFactors, DopplerVanishesAtTruthWithTheLeverRateAndJacobiansMatchNumeric) 
 
 TEST(DdFactors, BadInputIsAnError) {
   EXPECT_THROW(DdPseudorangeFactor(DdGroup{}, Eigen::Vector3d::Zero()), Error);
-  DopplerRow row;
+  RangeRateRow row;
   row.sigma_m_s = 0.0;
   EXPECT_THROW(DopplerFactor(row, Eigen::Vector3d::Zero()), Error);
 }

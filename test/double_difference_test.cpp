@@ -194,16 +194,16 @@ TEST(DoubleDifference, DopplerAtTruthWithinSimulatedNoise) {
   for (const ObsEpoch& ep : dr.rover) {
     Eigen::Vector3d p, v;
     ASSERT_TRUE(dr.antenna(ep.time, &p, &v));
-    DopplerRowCounts c;
-    const std::vector<DopplerRow> dop = doppler_rows(ep, *dr.src, dr.signals, dr.systems, p, opt, &c);
+    RangeRateRowCounts c;
+    const std::vector<RangeRateRow> dop = doppler_rows(ep, *dr.src, dr.signals, dr.systems, p, opt, &c);
     EXPECT_EQ(c.no_doppler + c.no_state + c.not_finite, 0);
     ASSERT_GE(dop.size(), 5u);
     // The drift is not in the truth: the mean residual of the epoch (one parameter taken out).
     double mean = 0.0;
-    for (const DopplerRow& row : dop) mean += doppler_residual(row, p, v, 0.0);
+    for (const RangeRateRow& row : dop) mean += doppler_residual(row, p, v, 0.0);
     mean /= static_cast<double>(dop.size());
     drift_mean += mean;
-    for (const DopplerRow& row : dop) {
+    for (const RangeRateRow& row : dop) {
       const double r = doppler_residual(row, p, v, mean);
       sum2 += r * r;
       ++rows;
@@ -243,11 +243,11 @@ TEST(DoubleDifference, JacobiansMatchCentralDifferences) {
       EXPECT_LT((num - J.col(k)).cwiseAbs().maxCoeff(), 1e-7) << system_name(g.system) << " col " << k;
     }
   }
-  const std::vector<DopplerRow> dop = doppler_rows(ep, *dr.src, dr.signals, dr.systems, p0, DdOptions{});
+  const std::vector<RangeRateRow> dop = doppler_rows(ep, *dr.src, dr.signals, dr.systems, p0, DdOptions{});
   ASSERT_FALSE(dop.empty());
   const Eigen::Vector3d v0 = v + Eigen::Vector3d(0.4, -0.3, 0.2);
   const double drift = 0.7;
-  for (const DopplerRow& row : dop) {
+  for (const RangeRateRow& row : dop) {
     Eigen::RowVector3d d_v, d_p;
     double d_drift = 0.0;
     doppler_residual(row, p0, v0, drift, &d_v, &d_drift, &d_p);
@@ -351,7 +351,7 @@ TEST(DoubleDifference, BadInputGivesNoRowsOrAnError) {
   // A NaN Doppler: that satellite has no row.
   ObsEpoch nd = ep;
   set_values(&nd, s, 'D', nan);
-  DopplerRowCounts c;
+  RangeRateRowCounts c;
   const size_t n_all = doppler_rows(ep, *dr.src, dr.signals, dr.systems, p, opt).size();
   EXPECT_EQ(doppler_rows(nd, *dr.src, dr.signals, dr.systems, p, opt, &c).size(), n_all - 1);
   EXPECT_EQ(c.not_finite, 1);

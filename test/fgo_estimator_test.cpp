@@ -72,6 +72,22 @@ TEST(FgoEstimator, GnssOutageIsBridgedAndTheGraphGoesOn) {
   EXPECT_EQ(ss["trajectory"].get<std::string>().find("nan"), std::string::npos);
 }
 
+TEST(FgoEstimator, GlioGnssFactorsDoubleDifferencesAndDoppler) {
+  // GLIO's GNSS factors: DD pseudorange against the simulated base (its header position) and Doppler.
+  const json dd = replay_and_eval("fgo_ss", "--set fgo.factors.gnss=dd");
+  ASSERT_TRUE(dd.contains("mean_2d"));
+  std::cout << "dd: 2D mean " << dd["mean_2d"].get<double>() << " m, max " << dd["max_2d"].get<double>() << " m\n";
+  EXPECT_GT(dd["summary"]["updates"]["fgo_dd"]["applied"].get<int>(), 50);
+  EXPECT_GT(dd["availability"].get<double>(), 0.99);
+  EXPECT_LT(dd["mean_2d"].get<double>(), 2.0);  // measured 1.65 m (seed 7, 90 s; the start from the SPP-aligned filter)
+  // Without the base file the mode is refused with the key named.
+  const fs::path out = temp_dir("fgo_dd_nobase");
+  const RunResult r = run("'" + std::string(GILNAV_CLI) + "' replay --dataset '" + drive().string() +
+                          "' --mode fgo_ss --set fgo.factors.gnss=dd --set input.base_obs= --out '" + out.string() + "'");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.out.find("input.base_obs"), std::string::npos) << r.out;
+}
+
 TEST(FgoEstimator, UnknownOrBadFgoKeysAreConfigErrors) {
   const fs::path out = temp_dir("fgo_badkey");
   const RunResult r = run("'" + std::string(GILNAV_CLI) + "' replay --dataset '" + drive().string() +

@@ -39,7 +39,7 @@ bool DdPseudorangeFactor::Evaluate(double const* const* x, double* residuals, do
   return true;
 }
 
-DopplerFactor::DopplerFactor(const DopplerRow& row, const Eigen::Vector3d& p_b_antenna, const Eigen::Vector3d& omega_eb_b)
+DopplerFactor::DopplerFactor(const RangeRateRow& row, const Eigen::Vector3d& p_b_antenna, const Eigen::Vector3d& omega_eb_b)
     : row_(row), l_b_(p_b_antenna), lever_rate_b_(omega_eb_b.cross(p_b_antenna)) {
   if (!(row_.sigma_m_s > 0.0) || !std::isfinite(row_.sigma_m_s)) throw Error("DopplerFactor: the row's sigma must be > 0");
 }

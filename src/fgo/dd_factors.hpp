@@ -41,15 +41,15 @@ class DdPseudorangeFactor final : public ceres::CostFunction {
 // clock drift (1).
 class DopplerFactor final : public ceres::SizedCostFunction<1, 7, 9, 1> {
  public:
-  DopplerFactor(const DopplerRow& row, const Eigen::Vector3d& p_b_antenna, const Eigen::Vector3d& omega_eb_b = Eigen::Vector3d::Zero());
+  DopplerFactor(const RangeRateRow& row, const Eigen::Vector3d& p_b_antenna, const Eigen::Vector3d& omega_eb_b = Eigen::Vector3d::Zero());
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
   // Unwhitened residual [m/s] at the blocks.
   double raw_residual(double const* const* parameters) const;
-  const DopplerRow& row() const { return row_; }
+  const RangeRateRow& row() const { return row_; }
   double sigma() const { return row_.sigma_m_s; }
 
  private:
-  DopplerRow row_;
+  RangeRateRow row_;
   Eigen::Vector3d l_b_, lever_rate_b_;  // l_b, omega_eb_b x l_b
 };
 

@@ -8,6 +8,7 @@
 #include "gilnav/core/frames.hpp"
 #include "gilnav/core/rotation.hpp"
 #include "gilnav/ins/mechanization.hpp"
+#include "gilnav/io/base_obs_buffer.hpp"
 
 namespace gilnav {
 
@@ -28,13 +29,19 @@ class FgoEstimator::Impl::Forward final : public SolutionSink {
   FgoEstimator::Impl& m_;
 };
 
-FgoEstimator::Impl::Impl(FgoEstimator& o, const FgoOptions& fo, const InsEstimatorOptions& io, const InsGnssInputs& g)
-    : owner(o), opt(fo), ins(io), gnss(g), noise(PreintegrationNoise::from(io.ins.noise)) {
+FgoEstimator::Impl::Impl(FgoEstimator& o, const FgoOptions& fo, const InsEstimatorOptions& io, const InsGnssInputs& g, BaseObsBuffer* b)
+    : owner(o), opt(fo), ins(io), gnss(g), noise(PreintegrationNoise::from(io.ins.noise)), base(b) {
   if (opt.mode != "fgo_ss" && opt.mode != "fgo_ds") throw Error("fgo: unknown mode '" + opt.mode + "' (fgo_ss | fgo_ds)");
   InsEstimatorOptions init_opt = ins;
-  if (opt.gnss_factors == "ppp") init_opt.mode = "ppp_ins";
-  else if (opt.gnss_factors == "position") init_opt.mode = "lc_ins";
-  else init_opt.mode = "ins_only";
+  init_opt.mode = init_mode();
+  if (opt.gnss_factors == "dd") {
+    if (!base || !gnss.header || !gnss.broadcast) throw Error("fgo.factors.gnss=dd: needs rover and base observations (input.base_obs) and a navigation file");
+    p_base = opt.dd_base_position_ecef_m.empty() ? base->header_position_ecef_m()
+                                                 : Eigen::Vector3d(opt.dd_base_position_ecef_m[0], opt.dd_base_position_ecef_m[1], opt.dd_base_position_ecef_m[2]);
+    if (!p_base.allFinite() || p_base.norm() < 6.0e6)
+      throw Error("fgo.factors.gnss=dd: the base position (fgo.dd.base_position_ecef_m or the APPROX POSITION XYZ of " + base->path() +
+                  ") is not a position on the Earth");
+  }
   if (opt.gnss_factors == "ppp") {
     if (!gnss.header || !gnss.precise) throw Error("fgo.factors.gnss=ppp: needs observations and precise orbits and clocks");
     builder = std::make_unique<PppObservationBuilder>(ins.ppp, ins.signals, *gnss.precise, gnss.biases, *gnss.header);
@@ -80,6 +87,7 @@ void FgoEstimator::Impl::start_graph() {
   pre = new_preintegration(now, nav);
   started = true;
   latest_zwd = nullptr;
+  latest_drift = nullptr;
   for (Arc& a : arcs) a = Arc{};
   history.clear();
   push_history(nav);
@@ -111,6 +119,8 @@ void FgoEstimator::Impl::feed_imu(const ImuRecord& raw) {
     count(input_rejections, "imu record older than the graph time");
     return;
   }
+  last_raw = raw;
+  have_raw = true;
   // A gap: the preintegration bridges it as the filter does (constant rates of this record).
   ImuRecord rec = raw;
   if (raw.t - raw.dt > now + 1e-6) {
@@ -192,7 +202,8 @@ void FgoEstimator::Impl::vehicle_factors(Keyframe& kf, const ImuPreintegration& 
 
 void FgoEstimator::Impl::process_measurement(int kind) {
   const Pending& m = queue.front();
-  if (kind == 0) gnss_keyframe(m.epoch);
+  if (kind == 0 && opt.gnss_factors == "dd") dd_keyframe(m.epoch);
+  else if (kind == 0) gnss_keyframe(m.epoch);
   else if (kind == 1) position_keyframe(m.fix);
   else lidar_keyframe(m.sweep);
 }
@@ -239,7 +250,7 @@ void FgoEstimator::Impl::after_keyframe(Keyframe& kf) {
     started = false;
     aligned_since.reset();
     InsEstimatorOptions init_opt = ins;
-    init_opt.mode = opt.gnss_factors == "ppp" ? "ppp_ins" : opt.gnss_factors == "position" ? "lc_ins" : "ins_only";
+    init_opt.mode = init_mode();
     init = std::make_unique<InsEstimator>(init_opt, gnss);
     init->set_sink(forward.get());
     graph->clear();
@@ -281,8 +292,8 @@ void FgoEstimator::Impl::publish_now(const ImuRecord& raw) {
 }
 
 // ------------------------------------------------------------------------------------------ public
-FgoEstimator::FgoEstimator(const FgoOptions& opt, const InsEstimatorOptions& ins, const InsGnssInputs& gnss)
-    : impl_(std::make_unique<Impl>(*this, opt, ins, gnss)) {}
+FgoEstimator::FgoEstimator(const FgoOptions& opt, const InsEstimatorOptions& ins, const InsGnssInputs& gnss, BaseObsBuffer* base)
+    : impl_(std::make_unique<Impl>(*this, opt, ins, gnss, base)) {}
 
 FgoEstimator::~FgoEstimator() = default;
 
@@ -315,8 +326,8 @@ void FgoEstimator::feed(const ObsEpoch& epoch) {
     m.init->feed(epoch);
     return;
   }
-  if (m.opt.gnss_factors != "ppp") {
-    ++ignored_["gnss epoch not used (fgo.factors.gnss is not ppp)"];
+  if (m.opt.gnss_factors != "ppp" && m.opt.gnss_factors != "dd") {
+    ++ignored_["gnss epoch not used (fgo.factors.gnss is position or none)"];
     return;
   }
   enqueue(m, 0, epoch.time, [&](Impl::Pending& p) { p.epoch = epoch; });

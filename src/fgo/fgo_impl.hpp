@@ -25,7 +25,7 @@
 namespace gilnav {
 
 struct FgoEstimator::Impl {
-  Impl(FgoEstimator& owner, const FgoOptions& o, const InsEstimatorOptions& ins, const InsGnssInputs& gnss);
+  Impl(FgoEstimator& owner, const FgoOptions& o, const InsEstimatorOptions& ins, const InsGnssInputs& gnss, BaseObsBuffer* base);
 
   // --- intake (fgo_estimator.cpp)
   void feed_imu(const ImuRecord& raw);
@@ -37,12 +37,17 @@ struct FgoEstimator::Impl {
   void vehicle_factors(fgo::Keyframe& kf, const ImuPreintegration& p);  // solve, outliers, re-integration, marginalisation
   void count(std::map<std::string, int>& m, const std::string& k, int n = 1) { m[k] += n; }
   void warn(const std::string& w);
+  // The mode of the initialising filter: GNSS-aided as the graph's GNSS factors are (dd: GNSS only for the alignment).
+  std::string init_mode() const {
+    return opt.gnss_factors == "ppp" ? "ppp_ins" : opt.gnss_factors == "position" ? "lc_ins" : "ins_only";
+  }
   std::unique_ptr<ImuPreintegration> new_preintegration(const GpsTime& t, const NavState& s) const;
   NavState predicted() const;  // the newest keyframe carried to the current time
 
   // --- GNSS (fgo_gnss.cpp)
   void gnss_keyframe(const ObsEpoch& ep);
   void position_keyframe(const PositionFix& fix);
+  void dd_keyframe(const ObsEpoch& ep);  // fgo_dd.cpp
   int gnss_outliers(fgo::Keyframe& kf);  // post-fit test of the keyframe's PPP factors; count removed
 
   // --- LiDAR (fgo_lidar.cpp)
@@ -106,6 +111,13 @@ struct FgoEstimator::Impl {
   GpsTime last_gnss_t;
   bool have_gnss = false;
   SolutionStatus aided_status = SolutionStatus::Ppp;
+
+  // DD / Doppler front end (fgo.factors.gnss dd).
+  BaseObsBuffer* base = nullptr;
+  Eigen::Vector3d p_base = Eigen::Vector3d::Zero();
+  double* latest_drift = nullptr;
+  GpsTime latest_drift_t;
+  int dd_epochs_without_base = 0;
 
   // LiDAR front end.
   struct PoseSample {

@@ -1,4 +1,5 @@
 #include "gilnav/core/config.hpp"
+#include "gilnav/core/error.hpp"
 #include "gilnav/fgo/fgo_estimator.hpp"
 
 namespace gilnav {
@@ -6,7 +7,14 @@ namespace gilnav {
 void FgoOptions::load(Config& cfg) {
   cfg.get("fgo.window_size", window_size, 2, 1000);
   cfg.get("fgo.motion", motion, {"ins", "static"});
-  cfg.get("fgo.factors.gnss", gnss_factors, {"ppp", "position", "none"});
+  cfg.get("fgo.factors.gnss", gnss_factors, {"ppp", "dd", "position", "none"});
+  cfg.get_positive("fgo.dd.code_sigma_m", dd_code_sigma_m);
+  cfg.get_positive("fgo.dd.doppler_sigma_m_s", dd_doppler_sigma_m_s);
+  cfg.get("fgo.dd.doppler", dd_doppler);
+  cfg.get_positive("fgo.dd.clock_drift_noise_m_s_per_sqrt_s", dd_clock_drift_noise_m_s_per_sqrt_s);
+  cfg.get("fgo.dd.base_position_ecef_m", dd_base_position_ecef_m);
+  if (!dd_base_position_ecef_m.empty() && dd_base_position_ecef_m.size() != 3)
+    throw Error("fgo.dd.base_position_ecef_m: three ECEF coordinates [m], or empty for the base file's header position");
   cfg.get("fgo.factors.lidar", lidar_factors);
   cfg.get("fgo.lidar_pairs", lidar_pairs, 1, 50);
   cfg.get("fgo.lidar_max_correspondences", lidar_max_correspondences, 6, 100000);

@@ -25,7 +25,7 @@
 
 namespace gilnav::fgo {
 
-enum class FactorKind { Imu, NavPrior, Ppp, Position, ZwdWalk, ZwdPrior, Lidar, Marginal, Multiscan, Vehicle };
+enum class FactorKind { Imu, NavPrior, Ppp, Position, ZwdWalk, ZwdPrior, Lidar, Marginal, Multiscan, Vehicle, Dd };
 
 struct FactorRec {
   FactorKind kind = FactorKind::Imu;

@@ -193,11 +193,11 @@ void dd_whitened_residuals(const DdGroup& g, const Eigen::Vector3d& p, Eigen::Ve
   if (J) *J = L_inv * *J;
 }
 
-std::vector<DopplerRow> doppler_rows(const ObsEpoch& rover, const SatelliteSource& source, const SignalPriorities& signals,
+std::vector<RangeRateRow> doppler_rows(const ObsEpoch& rover, const SatelliteSource& source, const SignalPriorities& signals,
                                      const std::vector<GnssSystem>& systems, const Eigen::Vector3d& p_approx, const DdOptions& opt,
-                                     DopplerRowCounts* counts) {
-  std::vector<DopplerRow> rows;
-  DopplerRowCounts c;
+                                     RangeRateRowCounts* counts) {
+  std::vector<RangeRateRow> rows;
+  RangeRateRowCounts c;
   if (!p_approx.allFinite() || rover.flag > 1) {
     if (counts) *counts = c;
     return rows;
@@ -231,7 +231,7 @@ std::vector<DopplerRow> doppler_rows(const ObsEpoch& rover, const SatelliteSourc
       ++c.not_finite;
       continue;
     }
-    DopplerRow row;
+    RangeRateRow row;
     row.sat = so.sat;
     row.state = *st;
     row.rdot_obs_m_s = -wavelength_m(*f) * dop->value;
@@ -251,7 +251,7 @@ std::vector<DopplerRow> doppler_rows(const ObsEpoch& rover, const SatelliteSourc
   return rows;
 }
 
-double doppler_residual(const DopplerRow& row, const Eigen::Vector3d& p, const Eigen::Vector3d& v, double drift_m_s, Eigen::RowVector3d* d_v,
+double doppler_residual(const RangeRateRow& row, const Eigen::Vector3d& p, const Eigen::Vector3d& v, double drift_m_s, Eigen::RowVector3d* d_v,
                         double* d_drift, Eigen::RowVector3d* d_p) {
   const RangeRatePrediction pr = predict_range_rate(row.state, p, v);
   if (d_v) *d_v = -pr.d_v_rcv.transpose();

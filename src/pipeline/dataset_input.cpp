@@ -108,6 +108,7 @@ void apply_dataset(Config& cfg, const DatasetInput& d) {
                                    strprintf("%.6f", d.p_b_antenna_m.z())},
           where);
   if (!d.lidar_index.empty()) cfg.set("input.lidar_index", d.lidar_index, where);
+  if (!d.base_obs.empty()) cfg.set("input.base_obs", d.base_obs, where);
   std::vector<std::string> r;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) r.push_back(strprintf("%.17g", d.R_b_l(i, j)));

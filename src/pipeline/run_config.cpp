@@ -45,6 +45,7 @@ void InputOptions::load(Config& cfg) {
   cfg.get("input.code_biases", code_biases);
   cfg.get("input.position_fixes", position_fixes);
   cfg.get("input.lidar_index", lidar_index);
+  cfg.get("input.base_obs", base_obs);
 }
 
 void LidarRunOptions::load(Config& cfg) {

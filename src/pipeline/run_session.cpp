@@ -8,6 +8,7 @@
 #include "gilnav/filter/ins_estimator.hpp"
 #include "gilnav/gnss/ephemeris.hpp"
 #include "gilnav/gnss/satellite_source.hpp"
+#include "gilnav/io/base_obs_buffer.hpp"
 #include "gilnav/io/output_file.hpp"
 #include "gilnav/io/text_file.hpp"
 #include "gilnav/pipeline/run_config.hpp"
@@ -49,12 +50,17 @@ void RunSession::open_inputs() {
     loop_warnings.push_back("imu.file: not read (fgo.motion=static is GNSS only)");
   if (ins && !fgo_static && cfg.imu.file.empty()) throw Error("imu.file: no IMU file given (mode " + cfg.run.mode + ")");
   if (use_obs) {
-    const bool ppp = cfg.run.mode != "spp" && !free_ins;
+    const bool ppp = cfg.run.mode != "spp" && !free_ins && !cfg.fgo_gnss("dd");
     products = GnssProducts::load(cfg.input, ppp, cfg.ephemeris);
     reader = std::make_unique<RinexObsReader>(cfg.input.obs);
     auto s = std::make_unique<GnssObsSource>(*reader, cfg.run, outages);
     obs_source = s.get();
     sources.push_back(std::move(s));
+  }
+  if (cfg.fgo_gnss("dd")) {
+    if (cfg.input.base_obs.empty())
+      throw Error("input.base_obs: no base station observations given (fgo.factors.gnss dd; `replay --dataset` sets it from the manifest)");
+    base_obs = std::make_unique<BaseObsBuffer>(cfg.input.base_obs);
   }
   if (use_fixes)
     sources.push_back(std::make_unique<PositionFixSource>(cfg.input.position_fixes, outages, cfg.lc.default_sigma_m,
@@ -102,7 +108,7 @@ void RunSession::make_estimator() {
   if (cfg.run.fgo_mode()) {
     FgoOptions fo = cfg.fgo;
     if (cfg.input.lidar_index.empty()) fo.lidar_factors = false;
-    est = std::make_unique<FgoEstimator>(fo, ins_estimator_options(cfg), g);
+    est = std::make_unique<FgoEstimator>(fo, ins_estimator_options(cfg), g, base_obs.get());
     return;
   }
   est = std::make_unique<InsEstimator>(ins_estimator_options(cfg), g);
@@ -131,6 +137,10 @@ void RunSession::finish_summary() {
   std::vector<std::string> all;
   if (products) all = products->warnings;
   if (reader) all.insert(all.end(), reader->warnings().begin(), reader->warnings().end());
+  if (base_obs) {
+    const std::vector<std::string> w = base_obs->warnings();
+    all.insert(all.end(), w.begin(), w.end());
+  }
   for (const auto& s : sources) {
     all.insert(all.end(), s->warnings().begin(), s->warnings().end());
     for (const auto& kv : s->counts()) {
@@ -154,7 +164,7 @@ void RunSession::finish_summary() {
     sum.epochs_solved = ins ? 0 : st.solutions;
     if (ins)
       for (const auto& kv : st.updaters)
-        if (kv.first == "ppp" || kv.first == "position" || kv.first == "fgo_ppp" || kv.first == "fgo_position") sum.epochs_solved += kv.second.applied;
+        if (kv.first == "ppp" || kv.first == "position" || kv.first == "fgo_ppp" || kv.first == "fgo_position" || kv.first == "fgo_dd") sum.epochs_solved += kv.second.applied;
     all.insert(all.end(), st.warnings.begin(), st.warnings.end());
   }
   all.insert(all.end(), loop_warnings.begin(), loop_warnings.end());  // the loop's own (real-time events)

@@ -22,6 +22,7 @@ namespace gilnav {
 
 struct RunConfig;
 class UpdateLog;
+class BaseObsBuffer;
 
 struct RunSession {
   using Clock = std::chrono::steady_clock;
@@ -45,6 +46,7 @@ struct RunSession {
   OutageWindows outages;
   std::optional<GnssProducts> products;
   std::unique_ptr<RinexObsReader> reader;
+  std::unique_ptr<BaseObsBuffer> base_obs;  // fgo.factors.gnss dd
   std::vector<std::unique_ptr<MeasurementSource>> sources;
   GnssObsSource* obs_source = nullptr;
   ImuSource* imu_source = nullptr;

@@ -33,6 +33,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "gilnav/filter/estimator.hpp"
 #include "gilnav/filter/ins_estimator.hpp"
@@ -40,6 +41,7 @@
 namespace gilnav {
 
 class Config;
+class BaseObsBuffer;
 
 struct FgoOptions {
   std::string mode = "fgo_ss";  // fgo_ss | fgo_ds (run.mode)
@@ -47,7 +49,9 @@ struct FgoOptions {
   // FgoStaticEstimator, include/gilnav/fgo/fgo_static_estimator.hpp; no IMU needed)
   std::string motion = "ins";
   int window_size = 10;           // fgo.window_size: keyframes in the sliding window
-  std::string gnss_factors = "ppp";  // fgo.factors.gnss: ppp | position | none
+  // fgo.factors.gnss: ppp (the EKF's ionosphere-free code and phase) | dd (GLIO's: double-differenced
+  // pseudorange against the base station input.base_obs, position fixed, and Doppler) | position | none
+  std::string gnss_factors = "ppp";
   bool lidar_factors = true;         // fgo.factors.lidar (the sweeps of the dataset; off: GNSS + IMU only)
   int lidar_pairs = 3;               // fgo.lidar_pairs: older LiDAR keyframes each new one is matched against
   // fgo.lidar_max_correspondences: per pair, evenly spread over the matched features (the graph evaluates a
@@ -66,6 +70,13 @@ struct FgoOptions {
   double reintegrate_gyro_bias_rad_s = 20.0 / 3600.0 * 3.14159265358979323846 / 180.0;  // fgo.reintegrate_gyro_bias_deg_h (20)
   double gnss_outlier_sigmas = 4.0;  // fgo.gnss_outlier_sigmas: post-fit |r| beyond this (newest epoch) removed, re-solved
   int gnss_outlier_rounds = 6;       // fgo.gnss_outlier_rounds: at most this many removed per epoch (the largest first)
+  // dd factors (fgo.dd.*): undifferenced code sigma b / sin(el) [m], Doppler sigma b / sin(el) [m/s],
+  // the receiver clock drift's random walk [m/s/sqrt(s)], the base position (empty: the base file's header).
+  double dd_code_sigma_m = 0.3;
+  double dd_doppler_sigma_m_s = 0.03;
+  bool dd_doppler = true;
+  double dd_clock_drift_noise_m_s_per_sqrt_s = 0.5;
+  std::vector<double> dd_base_position_ecef_m;
   // fgo_ds stage 2.
   int batch_max_iterations = 30;     // fgo.batch.max_iterations (per round)
   double batch_max_time_s = 300.0;   // fgo.batch.max_time_s (all rounds)
@@ -79,7 +90,8 @@ class FgoEstimator final : public Estimator {
  public:
   // ins: the INS estimator's options (sensor noise, lever arms, PPP / LiDAR options, the initialising
   // filter); gnss: as for InsEstimator. Throws Error for an unknown mode or missing inputs.
-  FgoEstimator(const FgoOptions& opt, const InsEstimatorOptions& ins, const InsGnssInputs& gnss);
+  // base: the base station's observations (fgo.factors.gnss dd; not owned, read forward as rover epochs come).
+  FgoEstimator(const FgoOptions& opt, const InsEstimatorOptions& ins, const InsGnssInputs& gnss, BaseObsBuffer* base = nullptr);
   ~FgoEstimator() override;
 
   void feed(const ImuRecord& imu) override;

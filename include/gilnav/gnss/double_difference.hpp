@@ -109,7 +109,7 @@ void dd_whitened_residuals(const DdGroup& g, const Eigen::Vector3d& p_rover_ante
                            Eigen::Matrix<double, Eigen::Dynamic, 3>* J = nullptr);
 
 // One satellite's Doppler as a range rate.
-struct DopplerRow {
+struct RangeRateRow {
   SatId sat;
   SatelliteState state;  // at the rover's transmission time
   double rdot_obs_m_s = 0.0;  // -lambda D
@@ -117,19 +117,19 @@ struct DopplerRow {
   double el_rad = 0.0;
 };
 
-struct DopplerRowCounts {
+struct RangeRateRowCounts {
   int no_doppler = 0, no_state = 0, below_mask = 0, not_finite = 0;
 };
 
 // The Doppler rows of a rover epoch (satellites of `systems` with a first-band code and a usable
 // Doppler on its band, above the mask at p_rover_approx_ecef). Nothing for a non-finite position.
-std::vector<DopplerRow> doppler_rows(const ObsEpoch& rover, const SatelliteSource& source, const SignalPriorities& signals,
+std::vector<RangeRateRow> doppler_rows(const ObsEpoch& rover, const SatelliteSource& source, const SignalPriorities& signals,
                                      const std::vector<GnssSystem>& systems, const Eigen::Vector3d& p_rover_approx_ecef,
-                                     const DdOptions& opt, DopplerRowCounts* counts = nullptr);
+                                     const DdOptions& opt, RangeRateRowCounts* counts = nullptr);
 
 // r = rdot_obs - h(p, v, drift) [m/s] (unwhitened) and its Jacobians (each optional): d r / d v (1x3),
 // d r / d drift, d r / d p (1x3).
-double doppler_residual(const DopplerRow& row, const Eigen::Vector3d& p_rover_antenna_ecef, const Eigen::Vector3d& v_rover_antenna_ecef,
+double doppler_residual(const RangeRateRow& row, const Eigen::Vector3d& p_rover_antenna_ecef, const Eigen::Vector3d& v_rover_antenna_ecef,
                         double clock_drift_m_s, Eigen::RowVector3d* d_v = nullptr, double* d_drift = nullptr,
                         Eigen::RowVector3d* d_p = nullptr);
 

@@ -60,6 +60,7 @@ struct InputOptions {
   std::string receiver_antenna;          // ANTEX or NGS .pcv with the receiver antenna
   std::vector<std::string> code_biases;  // CODE DCB or Bias-SINEX files
   std::string position_fixes;            // positions of another solution for lc_ins (RTKLIB .pos, trajectory CSV)
+  std::string base_obs;                  // base station observations (fgo.factors.gnss dd: double differences)
   std::string lidar_index;               // LiDAR sweeps for gil / lio: index CSV (scan,gps_week,tow_s,file; io/point_cloud.hpp)
   // Keys: input.obs, input.nav, input.sp3, input.clk, input.satellite_antex, input.receiver_antenna,
   // input.code_biases, input.position_fixes, input.lidar_index (the IMU file is imu.file, with its layout: ImuInputOptions)
