@@ -2,6 +2,8 @@
 // the published solution (header: include/gilnav/fgo/fgo_estimator.hpp).
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
 #include "fgo_impl.hpp"
 #include "gilnav/core/error.hpp"
@@ -214,6 +216,12 @@ void FgoEstimator::Impl::after_keyframe(Keyframe& kf) {
   // Keep the values: a solve that ends with a non-finite state goes back to them.
   auto& kfs = graph->keyframes();
   ceres::Solver::Summary s = graph->solve(opt.max_iterations, opt.max_solver_time_s);
+  static const bool debug = std::getenv("GILNAV_FGO_DEBUG") != nullptr;  // a census of the window every 200 keyframes
+  if (debug && keyframes % 200 == 0)
+    std::fprintf(stderr, "kf %d: blocks %d params %d residuals %d iterations %d time %.1f ms factors %zu\n", keyframes,
+                 s.num_parameter_blocks, s.num_parameters, s.num_residuals, static_cast<int>(s.iterations.size()),
+                 s.total_time_in_seconds * 1e3, graph->factors().size());
+  if (debug && keyframes % 200 == 0) std::fprintf(stderr, "  %s\n", graph->census().c_str());
   if (s.termination_type == ceres::FAILURE) count(epoch_failures, "window solve failed (window kept)");
   else if (s.termination_type == ceres::NO_CONVERGENCE) count(epoch_failures, "window solve not converged in the iteration / time budget");
   for (int round = 0; round < opt.gnss_outlier_rounds; ++round) {

@@ -156,20 +156,33 @@ bool WindowGraph::marginalize_oldest(std::string* why) {
       if (drop.count(b)) return true;
     return false;
   };
-  // Factors going with the keyframe, then auxiliary blocks no longer live that only they touch.
+  // Factors going with the keyframe; then every auxiliary block no longer live that they touch goes too,
+  // with all of its factors (a wet delay superseded by a newer one, the ambiguity of an ended arc: nothing
+  // new will constrain them, and keeping them would keep their factors in the window for ever), until
+  // nothing is added. The live blocks those factors touch stay, in the prior.
   std::vector<FactorRec*> going;
+  std::unordered_set<const FactorRec*> in_going;
   for (auto& f : factors_)
-    if (!f->excluded && touches(*f)) going.push_back(f.get());
-  {
-    std::unordered_map<const double*, int> uses, uses_going;
-    for (auto& f : factors_)
-      if (!f->excluded)
-        for (double* b : f->blocks) ++uses[b];
+    if (!f->excluded && touches(*f)) {
+      going.push_back(f.get());
+      in_going.insert(f.get());
+    }
+  for (bool grew = true; grew;) {
+    grew = false;
+    std::vector<const double*> dead;
     for (FactorRec* f : going)
-      for (double* b : f->blocks) ++uses_going[b];
-    for (const auto& kv : uses_going) {
-      auto it = aux_.find(kv.first);
-      if (it != aux_.end() && !it->second.live && uses[kv.first] == kv.second) drop.insert(kv.first);
+      for (double* b : f->blocks) {
+        auto it = aux_.find(b);
+        if (it != aux_.end() && !it->second.live && !drop.count(b)) dead.push_back(b);
+      }
+    for (const double* b : dead) {
+      if (!drop.insert(b).second) continue;
+      grew = true;
+      for (auto& f : factors_)
+        if (!f->excluded && !in_going.count(f.get()) && std::find(f->blocks.begin(), f->blocks.end(), b) != f->blocks.end()) {
+          going.push_back(f.get());
+          in_going.insert(f.get());
+        }
     }
   }
   // Auxiliary blocks no factor touches any more (a dead ambiguity whose factors were excluded).
@@ -197,7 +210,8 @@ bool WindowGraph::marginalize_oldest(std::string* why) {
   std::vector<std::unique_ptr<FactorRec>> keep;
   keep.reserve(factors_.size());
   for (auto& f : factors_) {
-    const bool gone = std::find(going.begin(), going.end(), f.get()) != going.end();
+    // (an excluded factor goes once a block of it is dropped: it would point at nothing)
+    const bool gone = in_going.count(f.get()) > 0 || (f->excluded && touches(*f));
     if (!gone) {
       keep.push_back(std::move(f));
     } else if (keep_history_ && f->kind != FactorKind::Marginal) {
@@ -225,6 +239,20 @@ bool WindowGraph::marginalize_oldest(std::string* why) {
     add_factor(FactorKind::Marginal, std::move(prior), nullptr, std::move(blocks), -1);
   }
   return ok;
+}
+
+std::string WindowGraph::census() const {
+  int live = 0;
+  for (const auto& kv : aux_) live += kv.second.live ? 1 : 0;
+  int kinds[16] = {0}, excluded = 0;
+  for (const auto& f : factors_) {
+    ++kinds[static_cast<int>(f->kind)];
+    excluded += f->excluded ? 1 : 0;
+  }
+  std::string s = "keyframes " + std::to_string(kfs_.size()) + " aux " + std::to_string(aux_.size()) + " (live " + std::to_string(live) +
+                  ") excluded " + std::to_string(excluded) + " kinds";
+  for (int k = 0; k < 11; ++k) s += " " + std::to_string(kinds[k]);
+  return s;
 }
 
 }  // namespace gilnav::fgo

@@ -87,6 +87,8 @@ class WindowGraph {
   bool is_pose(const double* b) const;
   int block_tangent(const double* b) const;  // tangent size of a known block
   void clear();
+  // Counts for diagnostics: auxiliary blocks (live ones), factors by kind.
+  std::string census() const;
 
  private:
   BlockInfo info(double* b) const;
