@@ -384,4 +384,19 @@ double LidarPairFactor::normalized_residual(std::size_t i, double const* const* 
   return std::abs(point_to_plane_residual(pi, pj, ext_, c.x_l, c.plane, nullptr, nullptr)) * inv_sigma_plane_;
 }
 
+void keep_evenly(std::vector<LidarCorrespondence>* corr, int n) {
+  if (n <= 0 || static_cast<int>(corr->size()) <= n) return;
+  std::vector<LidarCorrespondence> even;
+  even.reserve(static_cast<std::size_t>(n));
+  const double step = static_cast<double>(corr->size()) / n;
+  for (int i = 0; i < n; ++i) even.push_back((*corr)[static_cast<std::size_t>(i * step)]);
+  corr->swap(even);
+}
+
+std::unique_ptr<ceres::LossFunction> make_loss(const std::string& kind, double k) {
+  if (kind == "huber") return std::make_unique<ceres::HuberLoss>(k);
+  if (kind == "cauchy") return std::make_unique<ceres::CauchyLoss>(k);
+  return nullptr;
+}
+
 }  // namespace gilnav::fgo

@@ -8,10 +8,12 @@
 #pragma once
 
 #include <ceres/cost_function.h>
+#include <ceres/loss_function.h>
 #include <ceres/sized_cost_function.h>
 
 #include <Eigen/Core>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "gilnav/gnss/ppp_model.hpp"
@@ -148,6 +150,9 @@ struct LidarCorrespondence {
 // W fixed at the poses given (the derivative of H_j itself is left out: a Gauss-Newton Jacobian). On open
 // ground or along a corridor the noise of fitted normals would otherwise lend the unobservable directions
 // centimetres of false information.
+// At most n correspondences, evenly spread over the given ones (in place).
+void keep_evenly(std::vector<LidarCorrespondence>* corr, int n);
+
 class LidarPairFactor final : public ceres::CostFunction {
  public:
   LidarPairFactor(std::vector<LidarCorrespondence> corr, const Extrinsic& ext, double sigma_line_m, double sigma_plane_m, double huber_k);
@@ -173,5 +178,8 @@ class LidarPairFactor final : public ceres::CostFunction {
   Extrinsic ext_;
   double inv_sigma_line_, inv_sigma_plane_, huber_k_;
 };
+
+// The robust loss of the GNSS factors (fgo.loss: huber | cauchy | none) at k sigmas; null for none.
+std::unique_ptr<ceres::LossFunction> make_loss(const std::string& kind, double k);
 
 }  // namespace gilnav::fgo

@@ -83,12 +83,7 @@ void FgoEstimator::Impl::batch_stage() {
           cr.is_line = true;
           if (map.match_line(point_in_frame(pc, pk, ins.T_b_l, x), u.match, &cr.line)) corr.push_back(cr);
         }
-      if (static_cast<int>(corr.size()) > opt.lidar_max_correspondences) {
-        std::vector<fgo::LidarCorrespondence> even;
-        const double step = static_cast<double>(corr.size()) / opt.lidar_max_correspondences;
-        for (int i = 0; i < opt.lidar_max_correspondences; ++i) even.push_back(corr[static_cast<size_t>(i * step)]);
-        corr.swap(even);
-      }
+      fgo::keep_evenly(&corr, opt.lidar_max_correspondences);
       if (static_cast<int>(corr.size()) < u.min_correspondences) continue;
       auto f = std::make_unique<fgo::LidarPairFactor>(std::move(corr), ins.T_b_l, u.sigma_line_m, u.sigma_plane_m, opt.lidar_loss_sigmas);
       if (f->compress(c->pose, lidar[k]->pose, u.degeneracy_length_m, u.degeneracy_sigma_m, u.degeneracy_ratio) == 0) continue;
@@ -179,25 +174,6 @@ void FgoEstimator::Impl::batch_stage() {
 }
 
 void FgoEstimator::Impl::publish_keyframes_dense(const std::vector<Keyframe*>& kfs) {
-  auto emit = [&](const NavState& s, int num_sats, bool aided) {
-    if (!s.p_ecef.allFinite() || !s.v_ecef.allFinite() || !s.R_e_b.allFinite()) return;
-    TrajectoryEpoch e;
-    e.t = s.t;
-    e.p_ecef = s.p_ecef;
-    e.v_ecef = s.v_ecef;
-    const Geodetic g = geodetic_from_ecef(s.p_ecef);
-    e.attitude = euler_from_R_n_b(R_ned_ecef(g.lat, g.lon) * s.R_e_b);
-    e.status = aided ? aided_status : SolutionStatus::DeadReckoning;
-    e.num_sats = num_sats;
-    if (ins.filter.output_interval_s > 0.0) {
-      const double k = std::round(e.t.to_double() / ins.filter.output_interval_s);
-      if (std::abs(e.t.to_double() - k * ins.filter.output_interval_s) > 0.5 * imu_dt) return;
-    }
-    if (last_published && !(e.t > *last_published)) return;
-    last_published = e.t;
-    ++solutions;
-    owner.publish(e);
-  };
   GpsTime last_gnss;
   bool have = false;
   for (size_t k = 0; k < kfs.size(); ++k) {

@@ -26,11 +26,7 @@ void FgoEstimator::Impl::dd_keyframe(const ObsEpoch& ep) {
   o.elevation_mask_deg = ins.ppp.elevation_mask_deg;
   o.code_sigma_b_m = opt.dd_code_sigma_m;
   o.doppler_sigma_b_m_s = opt.dd_doppler_sigma_m_s;
-  auto loss = [&]() -> std::unique_ptr<ceres::LossFunction> {
-    if (opt.loss == "huber") return std::make_unique<ceres::HuberLoss>(opt.gnss_loss_sigmas);
-    if (opt.loss == "cauchy") return std::make_unique<ceres::CauchyLoss>(opt.gnss_loss_sigmas);
-    return nullptr;
-  };
+  auto loss = [&] { return fgo::make_loss(opt.loss, opt.gnss_loss_sigmas); };
   int rows = 0;
   if (const ObsEpoch* b = base->at(ep.time)) {
     DdEpoch dd = build_double_differences(ep, *b, *gnss.broadcast, ins.signals, ins.ppp.systems, p_base, p_ant, o);

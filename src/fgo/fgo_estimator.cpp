@@ -91,8 +91,6 @@ void FgoEstimator::Impl::start_graph() {
   latest_zwd = nullptr;
   latest_drift = nullptr;
   for (Arc& a : arcs) a = Arc{};
-  history.clear();
-  push_history(nav);
   init_stats = init->stats();
   init.reset();  // from here on the graph estimates alone
   ++keyframes;
@@ -148,7 +146,7 @@ void FgoEstimator::Impl::feed_imu(const ImuRecord& raw) {
   }
   // A keyframe at least every opt.max_keyframe_interval_s (an IMU-only keyframe bounds the preintegration).
   if (pre->dt() >= opt.max_keyframe_interval_s) after_keyframe(keyframe_now());
-  publish_now(raw);
+  publish_now();
 }
 
 Keyframe& FgoEstimator::Impl::keyframe_now() {
@@ -210,8 +208,7 @@ void FgoEstimator::Impl::process_measurement(int kind) {
   else lidar_keyframe(m.sweep);
 }
 
-void FgoEstimator::Impl::after_keyframe(Keyframe& kf) {
-  (void)kf;
+void FgoEstimator::Impl::after_keyframe(Keyframe& /*kf: the window is solved as a whole*/) {
   const auto t0 = std::chrono::steady_clock::now();
   // Keep the values: a solve that ends with a non-finite state goes back to them.
   auto& kfs = graph->keyframes();
@@ -275,10 +272,15 @@ void FgoEstimator::Impl::after_keyframe(Keyframe& kf) {
   solve_time.add(ms);
 }
 
-void FgoEstimator::Impl::publish_now(const ImuRecord& raw) {
-  (void)raw;
+void FgoEstimator::Impl::publish_now() {
   if (!started || opt.mode == "fgo_ds") return;  // fgo_ds publishes its batch solution at the end
   const NavState s = predicted();
+  const bool aided = have_gnss && (s.t - last_gnss_t) <= ins.filter.status_hold_s;
+  emit(s, aided ? graph->keyframes().back()->num_sats : 0, aided);
+}
+
+// The one way a graph state reaches the sink: finite only, on the output grid, stamps increasing.
+void FgoEstimator::Impl::emit(const NavState& s, int num_sats, bool aided) {
   if (!s.p_ecef.allFinite() || !s.v_ecef.allFinite() || !s.R_e_b.allFinite()) return;
   TrajectoryEpoch e;
   e.t = s.t;
@@ -286,9 +288,8 @@ void FgoEstimator::Impl::publish_now(const ImuRecord& raw) {
   e.v_ecef = s.v_ecef;
   const Geodetic g = geodetic_from_ecef(s.p_ecef);
   e.attitude = euler_from_R_n_b(R_ned_ecef(g.lat, g.lon) * s.R_e_b);
-  const bool aided = have_gnss && (s.t - last_gnss_t) <= ins.filter.status_hold_s;
   e.status = aided ? aided_status : SolutionStatus::DeadReckoning;
-  e.num_sats = aided ? graph->keyframes().back()->num_sats : 0;
+  e.num_sats = num_sats;
   if (ins.filter.output_interval_s > 0.0) {
     const double k = std::round(e.t.to_double() / ins.filter.output_interval_s);
     if (std::abs(e.t.to_double() - k * ins.filter.output_interval_s) > 0.5 * imu_dt) return;

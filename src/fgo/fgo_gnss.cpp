@@ -16,12 +16,6 @@ using fgo::FactorKind;
 using fgo::Keyframe;
 
 namespace {
-std::unique_ptr<ceres::LossFunction> make_loss(const std::string& kind, double k) {
-  if (kind == "huber") return std::make_unique<ceres::HuberLoss>(k);
-  if (kind == "cauchy") return std::make_unique<ceres::CauchyLoss>(k);
-  return nullptr;
-}
-
 struct Row {
   const IfObservation* o;
   IfPrediction pred;
@@ -108,7 +102,7 @@ void FgoEstimator::Impl::gnss_keyframe(const ObsEpoch& ep) {
     arc.wind_up = r.pred.model.wind_up_cycles;
     arc.have_wind_up = true;
     const size_t sys = static_cast<size_t>(o.sat.system);
-    graph->add_factor(FactorKind::Ppp, std::move(f), make_loss(opt.loss, opt.gnss_loss_sigmas), {kf.pose, &kf.clock[sys], zwd, arc.amb},
+    graph->add_factor(FactorKind::Ppp, std::move(f), fgo::make_loss(opt.loss, opt.gnss_loss_sigmas), {kf.pose, &kf.clock[sys], zwd, arc.amb},
                       kf.id);
   }
   kf.gnss = true;
@@ -160,7 +154,7 @@ void FgoEstimator::Impl::position_keyframe(const PositionFix& fix) {
   }
   Keyframe& kf = keyframe_now();
   graph->add_factor(FactorKind::Position, std::make_unique<fgo::PositionFactor>(fix.p_ecef, fix.cov_ecef, ins.p_b_antenna_m),
-                    make_loss(opt.loss, opt.gnss_loss_sigmas), {kf.pose}, kf.id);
+                    fgo::make_loss(opt.loss, opt.gnss_loss_sigmas), {kf.pose}, kf.id);
   kf.gnss = true;
   kf.num_sats = fix.num_sats;
   have_gnss = true;

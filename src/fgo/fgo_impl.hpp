@@ -30,10 +30,11 @@ struct FgoEstimator::Impl {
   // --- intake (fgo_estimator.cpp)
   void feed_imu(const ImuRecord& raw);
   void start_graph();
-  void publish_now(const ImuRecord& raw);
+  void publish_now();
+  void emit(const NavState& s, int num_sats, bool aided);
   void process_measurement(int kind);  // the front of the queue, at the current time
   fgo::Keyframe& keyframe_now();       // a keyframe at the current time (the newest if it is there)
-  void after_keyframe(fgo::Keyframe& kf);
+  void after_keyframe(fgo::Keyframe& kf);  // kf: the new keyframe (the window is solved as a whole)
   void vehicle_factors(fgo::Keyframe& kf, const ImuPreintegration& p);  // solve, outliers, re-integration, marginalisation
   void count(std::map<std::string, int>& m, const std::string& k, int n = 1) { m[k] += n; }
   void warn(const std::string& w);
@@ -53,7 +54,6 @@ struct FgoEstimator::Impl {
   // --- LiDAR (fgo_lidar.cpp)
   void lidar_keyframe(const LidarSweep& sweep);
   bool sweep_motion(const LidarSweep& sweep);
-  void push_history(const NavState& s);
 
   // --- batch (fgo_batch.cpp)
   void batch_stage();

@@ -14,12 +14,6 @@ namespace gilnav {
 using fgo::FactorKind;
 using fgo::Keyframe;
 
-void FgoEstimator::Impl::push_history(const NavState& s) {
-  if (!history.empty() && !(s.t > history.back().t)) return;
-  history.push_back({s.t, s.R_e_b, s.p_ecef});
-  while (history.size() > 2 && s.t - history.front().t > 1.0) history.pop_front();
-}
-
 // The sensor's motion inside the sweep, mechanized from the keyframe at or before its start through the
 // records the preintegrations kept (the current estimate, self-consistent: a pose history recorded before
 // the window's last solve would put that solve's correction into the de-skew).
@@ -162,13 +156,7 @@ void FgoEstimator::Impl::lidar_keyframe(const LidarSweep& sweep) {
       if (out > 0) count(rejections, "lidar correspondences beyond the robust spread (moving objects, wrong matches)", out);
       corr.swap(kept);
     }
-    if (static_cast<int>(corr.size()) > opt.lidar_max_correspondences) {
-      std::vector<fgo::LidarCorrespondence> even;
-      even.reserve(static_cast<size_t>(opt.lidar_max_correspondences));
-      const double step = static_cast<double>(corr.size()) / opt.lidar_max_correspondences;
-      for (int i = 0; i < opt.lidar_max_correspondences; ++i) even.push_back(corr[static_cast<size_t>(i * step)]);
-      corr.swap(even);
-    }
+    fgo::keep_evenly(&corr, opt.lidar_max_correspondences);
     if (static_cast<int>(corr.size()) < u.min_correspondences) {
       count(epoch_failures, "lidar pair with too few correspondences");
       continue;

@@ -26,12 +26,6 @@ namespace gilnav {
 
 namespace {
 
-std::unique_ptr<ceres::LossFunction> make_loss(const std::string& kind, double k) {
-  if (kind == "huber") return std::make_unique<ceres::HuberLoss>(k);
-  if (kind == "cauchy") return std::make_unique<ceres::CauchyLoss>(k);
-  return nullptr;
-}
-
 ceres::Problem::Options problem_options() {
   ceres::Problem::Options o;
   o.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -470,7 +464,7 @@ void FgoStaticEstimator::Impl::feed(const ObsEpoch& ep) {
     arc.wind_up = r.pred.model.wind_up_cycles;
     arc.have_wind_up = true;
     const size_t sys = static_cast<size_t>(o.sat.system);
-    add_factor(Kind::Ppp, std::move(f), make_loss(opt.loss, opt.gnss_loss_sigmas), {p, &e->clock[sys], zwd, arc.amb}, e->serial);
+    add_factor(Kind::Ppp, std::move(f), fgo::make_loss(opt.loss, opt.gnss_loss_sigmas), {p, &e->clock[sys], zwd, arc.amb}, e->serial);
   }
   epochs.push_back(std::move(e));
   const Epoch& newest = *epochs.back();
