@@ -17,10 +17,27 @@
 
 namespace gilnav::test {
 
+// The folders a test process made, removed when it exits (each test runs in its own process under ctest,
+// and a simulated LiDAR drive is hundreds of MB: left behind, a few runs fill the disk). GILNAV_KEEP_TEMP=1
+// keeps them for a look.
+struct TempDirs {
+  std::vector<std::filesystem::path> dirs;
+  ~TempDirs() {
+    if (std::getenv("GILNAV_KEEP_TEMP")) return;
+    std::error_code ec;
+    for (const auto& d : dirs) std::filesystem::remove_all(d, ec);
+  }
+};
+inline TempDirs& temp_dirs() {
+  static TempDirs t;
+  return t;
+}
+
 inline std::filesystem::path temp_dir(const std::string& name) {
   const auto d = std::filesystem::temp_directory_path() / ("gilnav_test_" + name + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
+  temp_dirs().dirs.push_back(d);
   return d;
 }
 
