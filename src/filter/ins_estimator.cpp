@@ -561,6 +561,9 @@ EstimatorStats InsEstimator::stats() const {
         break;
       }
     s.timing_ms["lidar_frames"] = frame_count_;
+    const char* stage[3] = {"lidar_prepare_mean_ms", "lidar_features_mean_ms", "lidar_match_update_mean_ms"};
+    for (int k = 0; k < 3; ++k)
+      if (stage_count_[k] > 0) s.timing_ms[stage[k]] = stage_ms_sum_[k] / stage_count_[k];
   }
   if (ppp_) s.warnings.insert(s.warnings.end(), ppp_->warnings().begin(), ppp_->warnings().end());
   return s;

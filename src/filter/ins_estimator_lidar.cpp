@@ -108,6 +108,12 @@ void InsEstimator::apply_lidar(const LidarSweep& sweep) {
       ++e.frame_ms_hist_[static_cast<size_t>(std::min(1000.0, std::floor(ms * 10.0)))];
     }
   } timer{*this, t_begin};
+  auto stage_done = [this, last = t_begin](int k) mutable {
+    const auto now = std::chrono::steady_clock::now();
+    stage_ms_sum_[k] += std::chrono::duration<double, std::milli>(now - last).count();
+    ++stage_count_[k];
+    last = now;
+  };
   if (heading_unknown_) {
     record_skip("lidar", "heading not yet known");
     return;
@@ -135,12 +141,15 @@ void InsEstimator::apply_lidar(const LidarSweep& sweep) {
     return;
   }
   deskew(work.points, motion_);
+  stage_done(0);
   extract_features(work.points, rings, opt_.features, &features_);
+  stage_done(1);
   if (static_cast<int>(features_.edges.size() + features_.planes.size()) < opt_.min_features) {
     record_skip("lidar", "featureless sweep");
     return;
   }
   const LidarFrameResult r = lidar_->process(state_, nav_.t, nav_.R_e_b, nav_.p_ecef, ins_idx::kAtt, ins_idx::kPos, features_);
+  stage_done(2);
   if (r.outliers > 0) bump(rejections_, "lidar correspondences beyond the robust spread (moving objects, wrong matches)", r.outliers);
   if (r.gated > 0) bump(rejections_, "lidar correspondences outside the chi-square gate", r.gated);
   if (r.degenerate_pairs > 0) bump(epoch_failures_, "lidar frame degenerate (only the constrained directions updated)");

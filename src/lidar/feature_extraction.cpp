@@ -68,14 +68,18 @@ struct Scratch {
   struct VoxelSet {
     std::vector<std::uint64_t> slot;
     std::size_t mask = 0;
+    int shift = 54;
     void reset(std::size_t expected) {
       std::size_t cap = 1024;
-      while (cap < 2 * expected) cap <<= 1;
+      shift = 54;
+      while (cap < 2 * expected) cap <<= 1, --shift;
       slot.assign(cap, kEmpty);
       mask = cap - 1;
     }
     bool insert(std::uint64_t key) {  // true when new
-      std::size_t h = static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> 20) & mask;
+      // Fibonacci hashing: the product's top bits depend on every bit of the key (its low bits would
+      // ignore x, the key's top bits, and put a whole row of voxels on one chain).
+      std::size_t h = static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> shift);
       while (slot[h] != kEmpty) {
         if (slot[h] == key) return false;
         h = (h + 1) & mask;

@@ -20,36 +20,40 @@ std::size_t max_nodes(std::size_t n) {
 
 void KdTree3::reserve(std::size_t n) {
   reserve_with_headroom(pts_, n);
-  reserve_with_headroom(sorted_, n);
+  reserve_with_headroom(items_, n);
   reserve_with_headroom(index_, n);
   reserve_with_headroom(nodes_, max_nodes(n));
 }
 
 void KdTree3::build(const std::vector<Eigen::Vector3d>& points) {
-  reserve_with_headroom(pts_, points.size());
-  pts_.resize(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i) pts_[i] = points[i].cast<float>();
+  reserve_with_headroom(items_, points.size());
+  items_.resize(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) items_[i] = Item{points[i].cast<float>(), static_cast<std::int32_t>(i)};
   finish_build();
 }
 
 void KdTree3::build(const std::vector<Eigen::Vector3f>& points) {
-  assign_with_headroom(pts_, points);
+  reserve_with_headroom(items_, points.size());
+  items_.resize(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) items_[i] = Item{points[i], static_cast<std::int32_t>(i)};
   finish_build();
 }
 
+// The points are partitioned in place with their input indices beside them (contiguous, not through an
+// index array: the build's nth_element then reads memory in order), and copied out in tree order.
 void KdTree3::finish_build() {
-  const int n = static_cast<int>(pts_.size());
-  reserve_with_headroom(index_, pts_.size());
-  index_.resize(pts_.size());
-  std::iota(index_.begin(), index_.end(), 0);
+  const int n = static_cast<int>(items_.size());
   nodes_.clear();
-  reserve_with_headroom(nodes_, max_nodes(pts_.size()));
+  reserve_with_headroom(nodes_, max_nodes(items_.size()));
   if (n > 0) build_node(0, n);
-  // Points into tree order (through the kept second buffer: both keep their capacity).
-  reserve_with_headroom(sorted_, pts_.size());
-  sorted_.resize(pts_.size());
-  for (int i = 0; i < n; ++i) sorted_[i] = pts_[index_[i]];
-  pts_.swap(sorted_);
+  reserve_with_headroom(pts_, items_.size());
+  reserve_with_headroom(index_, items_.size());
+  pts_.resize(items_.size());
+  index_.resize(items_.size());
+  for (int i = 0; i < n; ++i) {
+    pts_[i] = items_[i].p;
+    index_[i] = items_[i].index;
+  }
 }
 
 int KdTree3::build_node(int begin, int end) {
@@ -61,17 +65,17 @@ int KdTree3::build_node(int begin, int end) {
     nodes_[id].right = end;
     return id;
   }
-  Eigen::Vector3f lo = pts_[index_[begin]], hi = lo;
+  Eigen::Vector3f lo = items_[begin].p, hi = lo;
   for (int i = begin + 1; i < end; ++i) {
-    lo = lo.cwiseMin(pts_[index_[i]]);
-    hi = hi.cwiseMax(pts_[index_[i]]);
+    lo = lo.cwiseMin(items_[i].p);
+    hi = hi.cwiseMax(items_[i].p);
   }
   int dim = 0;
   (hi - lo).maxCoeff(&dim);
   const int mid = begin + (end - begin) / 2;
-  std::nth_element(index_.begin() + begin, index_.begin() + mid, index_.begin() + end,
-                   [&](std::int32_t a, std::int32_t b) { return pts_[a][dim] < pts_[b][dim]; });
-  const float split = pts_[index_[mid]][dim];
+  std::nth_element(items_.begin() + begin, items_.begin() + mid, items_.begin() + end,
+                   [dim](const Item& a, const Item& b) { return a.p[dim] < b.p[dim]; });
+  const float split = items_[mid].p[dim];
   const int left = build_node(begin, mid);
   const int right = build_node(mid, end);
   nodes_[id].dim = dim;
@@ -81,8 +85,11 @@ int KdTree3::build_node(int begin, int end) {
   return id;
 }
 
+// Arya and Mount's incremental distance: rd is the squared distance from q to the node's cell, off[d]
+// q's offset from the cell along d. A far child is entered only when its cell, not just its splitting
+// plane, is nearer than the current k-th best.
 template <class Visit>
-void KdTree3::search(int node, const Eigen::Vector3f& q, float& worst, Visit& visit) const {
+void KdTree3::search(int node, const Eigen::Vector3f& q, float rd, float* off, float& worst, Visit& visit) const {
   const Node& nd = nodes_[node];
   if (nd.dim < 0) {
     for (int i = nd.left; i < nd.right; ++i) {
@@ -94,8 +101,14 @@ void KdTree3::search(int node, const Eigen::Vector3f& q, float& worst, Visit& vi
   const float diff = q[nd.dim] - nd.split;
   const int near = diff < 0 ? nd.left : nd.right;
   const int far = diff < 0 ? nd.right : nd.left;
-  search(near, q, worst, visit);
-  if (diff * diff < worst) search(far, q, worst, visit);
+  search(near, q, rd, off, worst, visit);
+  const float old = off[nd.dim];
+  const float rd_far = rd - old * old + diff * diff;
+  if (rd_far < worst) {
+    off[nd.dim] = diff;
+    search(far, q, rd_far, off, worst, visit);
+    off[nd.dim] = old;
+  }
 }
 
 int KdTree3::knn(const Eigen::Vector3f& q, int k, float max_d2, int* idx, float* d2) const {
@@ -115,7 +128,8 @@ int KdTree3::knn(const Eigen::Vector3f& q, int k, float max_d2, int* idx, float*
     idx[j] = i;
     return n < k ? max_d2 : d2[k - 1];
   };
-  search(0, q, worst, visit);
+  float off[3] = {0.0f, 0.0f, 0.0f};
+  search(0, q, 0.0f, off, worst, visit);
   for (int i = 0; i < n; ++i) idx[i] = index_[idx[i]];
   return n;
 }
@@ -128,7 +142,8 @@ int KdTree3::nearest(const Eigen::Vector3f& q, float max_d2, float* d2) const {
     best = i;
     return dd;
   };
-  search(0, q, worst, visit);
+  float off[3] = {0.0f, 0.0f, 0.0f};
+  search(0, q, 0.0f, off, worst, visit);
   if (d2) *d2 = worst;
   return best < 0 ? -1 : index_[best];
 }

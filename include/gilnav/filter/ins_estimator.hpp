@@ -209,6 +209,10 @@ class InsEstimator final : public Estimator {
   // Time per LiDAR frame: a histogram of 0.1 ms bins up to 100 ms (memory fixed), the sum and count.
   std::vector<int> frame_ms_hist_ = std::vector<int>(1001, 0);
   double frame_ms_sum_ = 0.0;
+  // Stage sums of the frames that reached them [ms]: preparation (copy, ring/time, de-skew), features,
+  // the window's matching and update; and how many frames reached each.
+  double stage_ms_sum_[3] = {0.0, 0.0, 0.0};
+  int stage_count_[3] = {0, 0, 0};
   int frame_count_ = 0;
   SweepMotion motion_;
   FeatureCloud features_;

@@ -33,13 +33,17 @@ class KdTree3 {
   };
   int build_node(int begin, int end);
   template <class Visit>
-  void search(int node, const Eigen::Vector3f& q, float& worst, Visit& visit) const;
+  void search(int node, const Eigen::Vector3f& q, float rd, float* off, float& worst, Visit& visit) const;
   void finish_build();
 
   std::vector<Node> nodes_;
   std::vector<Eigen::Vector3f> pts_;  // tree order
   std::vector<std::int32_t> index_;   // tree order -> input index
-  std::vector<Eigen::Vector3f> sorted_;  // scratch of finish_build (swapped with pts_)
+  struct Item {
+    Eigen::Vector3f p;
+    std::int32_t index;
+  };
+  std::vector<Item> items_;  // the build's working copy
 };
 
 }  // namespace gilnav
