@@ -46,6 +46,11 @@ lc:
   velocity_sigma_scale: 3
 zupt:
   zaru_sigma_deg_s: 0.3
+  # After 20 s without GNSS the estimated speed is off by 0.5-1 m/s: a stop then failed the 0.3 m/s gate,
+  # went without zero-velocity updates and drifted (fgo_ss, outage 243440: 17.6 m at 30 s, 3.7 m with 1.0).
+  # The quiet-IMU and deceleration tests still guard the moving car; the EKF's 15 outage windows are
+  # unchanged by it.
+  max_speed_m_s: 1.0
 nhc:
   # The body z axis from the mounting angles above is not the car's to better than about half a degree,
   # so the car's motion has a body-vertical part of a few cm/s per m/s; a tight vertical constraint then

@@ -9,6 +9,7 @@
 #include "gilnav/core/error.hpp"
 #include "gilnav/core/frames.hpp"
 #include "gilnav/core/rotation.hpp"
+#include "gilnav/ins/earth_model.hpp"
 #include "gilnav/ins/mechanization.hpp"
 #include "gilnav/io/base_obs_buffer.hpp"
 
@@ -185,6 +186,22 @@ void FgoEstimator::Impl::vehicle_factors(Keyframe& kf, const ImuPreintegration& 
     const double n = static_cast<double>(p.size());
     const double sd = std::sqrt(std::max(0.0, sf2 / n - (sf / n) * (sf / n)));
     rest = sd <= ins.ins.align.stationary_max_accel_std && w / n <= ins.ins.align.stationary_max_gyro;
+    if (rest) {
+      // The EKF's deceleration test: the mean specific force of the interval's last zupt.accel_window_s,
+      // turned into ECEF with the keyframe's attitude, is gravity in the horizontal (a smooth stop, quiet
+      // for the IMU, still decelerates).
+      Eigen::Vector3d dv = Eigen::Vector3d::Zero();
+      double span = 0.0;
+      for (auto it = p.records().rbegin(); it != p.records().rend() && span < v.zupt_accel_window_s; ++it) {
+        dv += it->dv_b;
+        span += it->dt;
+      }
+      if (span > 0.0) {
+        const Eigen::Vector3d a_e = s.R_e_b * (dv / span - s.b_a) + gravity_ecef(s.p_ecef);
+        const Eigen::Vector3d up = s.p_ecef.normalized();
+        rest = (a_e - a_e.dot(up) * up).norm() < v.zupt_max_accel_m_s2;
+      }
+    }
   }
   if (rest && v.zupt) {
     const double share = std::max(1.0, p.dt() / std::max(v.zupt_interval_s, 1e-3));
