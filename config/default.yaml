@@ -64,6 +64,7 @@ fgo:
   loss: huber
   max_keyframe_interval_s: 0.5
   motion: ins
+  output_covariance: true
   reintegrate_accel_bias_m_s2: 0.02
   reintegrate_gyro_bias_deg_h: 20
   solver:

@@ -3,6 +3,7 @@
 // bad configuration.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -57,6 +58,15 @@ TEST(FgoEstimator, SlidingWindowAndBatchMatchTheFilterOnTheSameFiles) {
     EXPECT_GT((*j)["summary"]["updates"]["fgo_ppp"]["applied"].get<int>(), 50);
   }
   EXPECT_GT(ds["summary"]["timing_ms"]["batch_keyframes"].get<double>(), 100.0);
+  // fgo_ss publishes the newest keyframe's marginal as sd (fgo.output_covariance): every epoch has it, and
+  // it is consistent with the errors as the EKF's is (position NEES mean against the filter's).
+  ASSERT_TRUE(ss.contains("nees_pos_mean") && ekf.contains("nees_pos_mean"));
+  EXPECT_EQ(ss["nees_no_sigma_epochs"].get<int>(), 0);
+  const double nees_ss = ss["nees_pos_mean"].get<double>(), nees_ekf = ekf["nees_pos_mean"].get<double>();
+  std::cout << "position NEES mean (dof 3): ppp_ins " << nees_ekf << " fgo_ss " << nees_ss << "\n";
+  EXPECT_GT(nees_ss, 0.3);
+  EXPECT_LT(nees_ss, std::max(6.0, 1.3 * nees_ekf));  // measured 22.6 against 21.1 (90 s: PPP not converged)
+  EXPECT_GT(ss["summary"]["timing_ms"]["covariance_mean_ms"].get<double>(), 0.0);
 }
 
 TEST(FgoEstimator, GnssOutageIsBridgedAndTheGraphGoesOn) {

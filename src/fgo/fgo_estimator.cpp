@@ -287,6 +287,12 @@ void FgoEstimator::Impl::after_keyframe(Keyframe& /*kf: the window is solved as 
   }
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   solve_time.add(ms);
+  if (opt.output_covariance && opt.mode == "fgo_ss") {
+    const auto tc = std::chrono::steady_clock::now();
+    have_cov = graph->newest_covariance(&cov_pose, &cov_vel);
+    if (!have_cov) count(epoch_failures, "newest keyframe's covariance not computed (its sd not published)");
+    covariance_time.add(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - tc).count());
+  }
 }
 
 void FgoEstimator::Impl::publish_now() {
@@ -307,6 +313,26 @@ void FgoEstimator::Impl::emit(const NavState& s, int num_sats, bool aided) {
   e.attitude = euler_from_R_n_b(R_ned_ecef(g.lat, g.lon) * s.R_e_b);
   e.status = aided ? aided_status : SolutionStatus::DeadReckoning;
   e.num_sats = num_sats;
+  if (have_cov && opt.mode == "fgo_ss") {
+    // As the EKF publishes them: ENU position and velocity; the attitude error (ECEF, the pose manifold's
+    // left perturbation) about the forward and right horizontal axes and the local down.
+    const Eigen::Matrix3d R_n_e = R_ned_ecef(g.lat, g.lon);
+    Eigen::Matrix3d R_enu_e;
+    R_enu_e << R_n_e.row(1), R_n_e.row(0), -R_n_e.row(2);
+    const Eigen::Matrix3d Pp = cov_pose.bottomRightCorner<3, 3>(), Pa = cov_pose.topLeftCorner<3, 3>();
+    const double ch = std::cos(e.attitude->heading), sh = std::sin(e.attitude->heading);
+    Eigen::Matrix3d R_h_n;
+    R_h_n << ch, sh, 0, -sh, ch, 0, 0, 0, 1;
+    const Eigen::Matrix3d T = R_h_n * R_n_e;
+    e.sd_enu = (R_enu_e * Pp * R_enu_e.transpose()).diagonal().cwiseMax(0.0).cwiseSqrt();
+    e.sd_v_enu = (R_enu_e * cov_vel * R_enu_e.transpose()).diagonal().cwiseMax(0.0).cwiseSqrt();
+    e.sd_att = (T * Pa * T.transpose()).diagonal().cwiseMax(0.0).cwiseSqrt();
+    if (!e.sd_enu->allFinite() || !e.sd_v_enu->allFinite() || !e.sd_att->allFinite()) {
+      e.sd_enu.reset();
+      e.sd_v_enu.reset();
+      e.sd_att.reset();
+    }
+  }
   if (ins.filter.output_interval_s > 0.0) {
     const double k = std::round(e.t.to_double() / ins.filter.output_interval_s);
     if (std::abs(e.t.to_double() - k * ins.filter.output_interval_s) > 0.5 * imu_dt) return;
@@ -427,6 +453,10 @@ EstimatorStats FgoEstimator::stats() const {
     s.timing_ms["keyframe_p99_ms"] = m.solve_time.p99();
     s.timing_ms["keyframes"] = m.keyframes;
     s.timing_ms["reintegrations"] = m.reintegrations;
+    if (m.covariance_time.count > 0) {
+      s.timing_ms["covariance_mean_ms"] = m.covariance_time.mean();
+      s.timing_ms["covariance_p99_ms"] = m.covariance_time.p99();
+    }
     if (m.lidar_time.count > 0) {
       s.timing_ms["lidar_keyframe_mean_ms"] = m.lidar_time.mean();
       s.timing_ms["lidar_keyframe_p99_ms"] = m.lidar_time.p99();

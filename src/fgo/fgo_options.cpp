@@ -18,6 +18,7 @@ void FgoOptions::load(Config& cfg) {
   cfg.get("fgo.factors.lidar", lidar_factors);
   cfg.get("fgo.lidar_pairs", lidar_pairs, 1, 50);
   cfg.get("fgo.lidar_max_correspondences", lidar_max_correspondences, 6, 100000);
+  cfg.get("fgo.output_covariance", output_covariance);
   cfg.get("fgo.max_keyframe_interval_s", max_keyframe_interval_s, 0.01, 10.0);
   cfg.get("fgo.lidar_keyframe_min_interval_s", lidar_keyframe_min_interval_s, 0.0, 10.0);
   cfg.get("fgo.loss", loss, {"huber", "cauchy", "none"});

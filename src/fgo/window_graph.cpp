@@ -1,5 +1,7 @@
 #include "window_graph.hpp"
 
+#include <ceres/covariance.h>
+
 #include <algorithm>
 #include <unordered_set>
 
@@ -116,6 +118,26 @@ ceres::Solver::Summary WindowGraph::solve(int max_iterations, double max_time_s)
   ceres::Solver::Summary s;
   ceres::Solve(o, problem_.get(), &s);
   return s;
+}
+
+bool WindowGraph::newest_covariance(Eigen::Matrix<double, 6, 6>* pose_cov, Eigen::Matrix3d* vel_cov) {
+  if (kfs_.empty()) return false;
+  Keyframe& kf = *kfs_.back();
+  ceres::Covariance::Options o;
+  o.algorithm_type = ceres::SPARSE_QR;
+  o.num_threads = 1;
+  o.apply_loss_function = true;
+  ceres::Covariance cov(o);
+  const std::vector<std::pair<const double*, const double*>> blocks = {{kf.pose, kf.pose}, {kf.sb, kf.sb}};
+  if (!cov.Compute(blocks, problem_.get())) return false;
+  Eigen::Matrix<double, 6, 6, Eigen::RowMajor> P;
+  Eigen::Matrix<double, kSpeedBias, kSpeedBias, Eigen::RowMajor> S;
+  if (!cov.GetCovarianceBlockInTangentSpace(kf.pose, kf.pose, P.data()) || !cov.GetCovarianceBlock(kf.sb, kf.sb, S.data()))
+    return false;
+  if (!P.allFinite() || !S.allFinite()) return false;
+  *pose_cov = P;
+  *vel_cov = S.topLeftCorner<3, 3>();
+  return true;
 }
 
 bool WindowGraph::is_pose(const double* b) const {

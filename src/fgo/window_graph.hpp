@@ -76,6 +76,10 @@ class WindowGraph {
   // False with a reason when the Schur step failed: the keyframe is then dropped with its factors and no
   // prior is kept for them (information lost, reported by the caller).
   bool marginalize_oldest(std::string* why);
+  // The marginal covariance of the newest keyframe at the current estimate (ceres::Covariance, sparse QR
+  // of the window's Jacobian with the robust losses applied): pose in its tangent [dtheta ECEF, dp ECEF],
+  // velocity (ECEF). False when the window's information is singular or the computation fails.
+  bool newest_covariance(Eigen::Matrix<double, 6, 6>* pose_cov, Eigen::Matrix3d* vel_cov);
 
   std::deque<std::unique_ptr<Keyframe>>& keyframes() { return kfs_; }
   const std::deque<std::unique_ptr<Keyframe>>& keyframes() const { return kfs_; }
