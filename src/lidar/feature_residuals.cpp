@@ -64,13 +64,25 @@ Eigen::Vector2d point_to_line_residual(const Pose3d& pose_i, const Pose3d& pose_
   return N.transpose() * (q - line.a);
 }
 
+// n' J_i and n' J_j without the 3x6 Jacobians: with a = A' n (A = R_l_b R_i'), n' A skew(w) = (a x w)'.
 double point_to_plane_residual(const Pose3d& pose_i, const Pose3d& pose_j, const Extrinsic& ext,
                                const Eigen::Vector3d& x_l, const PlaneFeature& plane,
                                Eigen::Matrix<double, 1, 6>* H_i, Eigen::Matrix<double, 1, 6>* H_j) {
-  Eigen::Matrix<double, 3, 6> J_i, J_j;
-  const Eigen::Vector3d q = point_in_frame_jacobians(pose_i, pose_j, ext, x_l, H_i ? &J_i : nullptr, H_j ? &J_j : nullptr);
-  if (H_i) *H_i = plane.n.transpose() * J_i;
-  if (H_j) *H_j = plane.n.transpose() * J_j;
+  const Eigen::Vector3d x_b = ext.R_b_l * x_l + ext.p_b_l;
+  const Eigen::Vector3d Rx = pose_j.R * x_b;
+  const Eigen::Vector3d v = Rx + (pose_j.p - pose_i.p);
+  const Eigen::Vector3d q = ext.R_b_l.transpose() * (pose_i.R.transpose() * v - ext.p_b_l);
+  if (H_i || H_j) {
+    const Eigen::Vector3d a = pose_i.R * (ext.R_b_l * plane.n);
+    if (H_i) {
+      H_i->leftCols<3>() = a.cross(v).transpose();
+      H_i->rightCols<3>() = -a.transpose();
+    }
+    if (H_j) {
+      H_j->leftCols<3>() = -a.cross(Rx).transpose();
+      H_j->rightCols<3>() = a.transpose();
+    }
+  }
   return plane.n.dot(q - plane.a);
 }
 
