@@ -44,6 +44,7 @@ fgo:
     multiscan_neighbours: 2
     outlier_rounds: 3
     outlier_sigmas: 3
+  covariance_interval_s: 0.5
   dd:
     base_position_ecef_m: []
     clock_drift_noise_m_s_per_sqrt_s: 0.5

@@ -276,6 +276,7 @@ void FgoEstimator::Impl::after_keyframe(Keyframe& /*kf: the window is solved as 
     init = std::make_unique<InsEstimator>(init_opt, gnss);
     init->set_sink(forward.get());
     graph->clear();
+    have_cov = false;  // the restarted window's own, from its first solve
     return;
   }
   while (static_cast<int>(kfs.size()) > opt.window_size) {
@@ -287,9 +288,12 @@ void FgoEstimator::Impl::after_keyframe(Keyframe& /*kf: the window is solved as 
   }
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   solve_time.add(ms);
-  if (opt.output_covariance && opt.mode == "fgo_ss") {
+  const GpsTime kf_t = kfs.back()->t;
+  if (opt.output_covariance && opt.mode == "fgo_ss" &&
+      (!have_cov || !cov_t || kf_t - *cov_t >= opt.covariance_interval_s - 1e-6 || kf_t < *cov_t)) {
     const auto tc = std::chrono::steady_clock::now();
     have_cov = graph->newest_covariance(&cov_pose, &cov_vel);
+    cov_t = kf_t;
     if (!have_cov) count(epoch_failures, "newest keyframe's covariance not computed (its sd not published)");
     covariance_time.add(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - tc).count());
   }

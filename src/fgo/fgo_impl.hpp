@@ -163,6 +163,7 @@ struct FgoEstimator::Impl {
   TimeHistogram solve_time, lidar_time, covariance_time;
   // The newest keyframe's marginal covariance (fgo.output_covariance), for the sd of what is published.
   bool have_cov = false;
+  std::optional<GpsTime> cov_t;  // keyframe time of the last computed covariance
   Eigen::Matrix<double, 6, 6> cov_pose = Eigen::Matrix<double, 6, 6>::Zero();  // [dtheta, dp], ECEF
   Eigen::Matrix3d cov_vel = Eigen::Matrix3d::Zero();                           // ECEF
   double batch_ms = 0.0;

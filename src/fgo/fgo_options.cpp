@@ -19,6 +19,7 @@ void FgoOptions::load(Config& cfg) {
   cfg.get("fgo.lidar_pairs", lidar_pairs, 1, 50);
   cfg.get("fgo.lidar_max_correspondences", lidar_max_correspondences, 6, 100000);
   cfg.get("fgo.output_covariance", output_covariance);
+  cfg.get("fgo.covariance_interval_s", covariance_interval_s, 0.0, 3600.0);
   cfg.get("fgo.max_keyframe_interval_s", max_keyframe_interval_s, 0.01, 10.0);
   cfg.get("fgo.lidar_keyframe_min_interval_s", lidar_keyframe_min_interval_s, 0.0, 10.0);
   cfg.get("fgo.loss", loss, {"huber", "cauchy", "none"});

@@ -60,6 +60,8 @@ struct FgoOptions {
   // fgo.output_covariance: fgo_ss publishes the sd of the newest keyframe's marginal (position, velocity,
   // attitude; ceres::Covariance after each window solve), held until the next keyframe. fgo_ds: none.
   bool output_covariance = true;
+  // fgo.covariance_interval_s: computed at most this often (keyframe time), held between (0: every keyframe).
+  double covariance_interval_s = 0.5;
   double max_keyframe_interval_s = 0.5;  // fgo.max_keyframe_interval_s: an IMU-only keyframe after this long without one
   double lidar_keyframe_min_interval_s = 0.0;  // fgo.lidar_keyframe_min_interval_s: sweeps closer are skipped
   std::string loss = "huber";        // fgo.loss: huber | cauchy | none (GNSS factors; LiDAR: Huber inside)
