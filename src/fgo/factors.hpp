@@ -19,6 +19,7 @@
 #include "gilnav/gnss/ppp_model.hpp"
 #include "gilnav/gnss/ppp_observations.hpp"
 #include "gilnav/gnss/ppp_prediction.hpp"
+#include "ppp_factor_common.hpp"
 #include "gilnav/ins/nav_state.hpp"
 #include "gilnav/ins/preintegration.hpp"
 #include "gilnav/lidar/feature_residuals.hpp"

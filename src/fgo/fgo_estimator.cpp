@@ -9,7 +9,6 @@
 #include "gilnav/core/error.hpp"
 #include "gilnav/core/frames.hpp"
 #include "gilnav/core/rotation.hpp"
-#include "gilnav/ins/earth_model.hpp"
 #include "gilnav/ins/mechanization.hpp"
 #include "gilnav/io/base_obs_buffer.hpp"
 
@@ -196,11 +195,7 @@ void FgoEstimator::Impl::vehicle_factors(Keyframe& kf, const ImuPreintegration& 
         dv += it->dv_b;
         span += it->dt;
       }
-      if (span > 0.0) {
-        const Eigen::Vector3d a_e = s.R_e_b * (dv / span - s.b_a) + gravity_ecef(s.p_ecef);
-        const Eigen::Vector3d up = s.p_ecef.normalized();
-        rest = (a_e - a_e.dot(up) * up).norm() < v.zupt_max_accel_m_s2;
-      }
+      if (span > 0.0) rest = horizontal_acceleration(s.R_e_b, dv / span - s.b_a, s.p_ecef) < v.zupt_max_accel_m_s2;
     }
   }
   if (rest && v.zupt) {
@@ -318,24 +313,8 @@ void FgoEstimator::Impl::emit(const NavState& s, int num_sats, bool aided) {
   e.status = aided ? aided_status : SolutionStatus::DeadReckoning;
   e.num_sats = num_sats;
   if (have_cov && opt.mode == "fgo_ss") {
-    // As the EKF publishes them: ENU position and velocity; the attitude error (ECEF, the pose manifold's
-    // left perturbation) about the forward and right horizontal axes and the local down.
-    const Eigen::Matrix3d R_n_e = R_ned_ecef(g.lat, g.lon);
-    Eigen::Matrix3d R_enu_e;
-    R_enu_e << R_n_e.row(1), R_n_e.row(0), -R_n_e.row(2);
     const Eigen::Matrix3d Pp = cov_pose.bottomRightCorner<3, 3>(), Pa = cov_pose.topLeftCorner<3, 3>();
-    const double ch = std::cos(e.attitude->heading), sh = std::sin(e.attitude->heading);
-    Eigen::Matrix3d R_h_n;
-    R_h_n << ch, sh, 0, -sh, ch, 0, 0, 0, 1;
-    const Eigen::Matrix3d T = R_h_n * R_n_e;
-    e.sd_enu = (R_enu_e * Pp * R_enu_e.transpose()).diagonal().cwiseMax(0.0).cwiseSqrt();
-    e.sd_v_enu = (R_enu_e * cov_vel * R_enu_e.transpose()).diagonal().cwiseMax(0.0).cwiseSqrt();
-    e.sd_att = (T * Pa * T.transpose()).diagonal().cwiseMax(0.0).cwiseSqrt();
-    if (!e.sd_enu->allFinite() || !e.sd_v_enu->allFinite() || !e.sd_att->allFinite()) {
-      e.sd_enu.reset();
-      e.sd_v_enu.reset();
-      e.sd_att.reset();
-    }
+    set_sd_from_ecef(e, R_ned_ecef(g.lat, g.lon), &Pp, &cov_vel, &Pa);
   }
   if (ins.filter.output_interval_s > 0.0) {
     const double k = std::round(e.t.to_double() / ins.filter.output_interval_s);

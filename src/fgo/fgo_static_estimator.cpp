@@ -233,15 +233,13 @@ int FgoStaticEstimator::Impl::outliers(const Epoch& e) {
   for (auto& f : factors) {
     if (f->kind != Kind::Ppp || f->epoch != e.serial) continue;
     ++n;
-    const auto* pf = static_cast<const fgo::PppStaticFactor*>(f->cost.get());
-    double rc = 0.0, rp = 0.0;
-    const double* b[4] = {f->blocks[0], f->blocks[1], f->blocks[2], f->blocks[3]};
-    if (!pf->raw_residuals(b, &rc, &rp)) continue;
-    const double wc = std::abs(rc) / pf->sigma_code(), wp = std::abs(rp) / pf->sigma_phase();
-    if (std::max(wc, wp) > worst_w) {
-      worst_w = std::max(wc, wp);
+    double w = 0.0;
+    bool phase = false;
+    if (!fgo::ppp_post_fit_weight(*static_cast<const fgo::PppStaticFactor*>(f->cost.get()), f->blocks.data(), &w, &phase)) continue;
+    if (w > worst_w) {
+      worst_w = w;
       worst = f.get();
-      worst_phase = wp >= wc;
+      worst_phase = phase;
     }
   }
   if (!worst || n < 5) return 0;  // with fewer the test has no redundancy to speak of

@@ -45,18 +45,7 @@ bool PppStaticFactor::Evaluate(double const* const* x, double* residuals, double
       jacobians[0][3 + i] = -pred.d_p_marker[i] / sigma_phase_;
     }
   }
-  if (jacobians[1]) {
-    jacobians[1][0] = -pred.d_clock / sigma_code_;
-    jacobians[1][1] = -pred.d_clock / sigma_phase_;
-  }
-  if (jacobians[2]) {
-    jacobians[2][0] = -pred.d_zwd / sigma_code_;
-    jacobians[2][1] = -pred.d_zwd / sigma_phase_;
-  }
-  if (jacobians[3]) {
-    jacobians[3][0] = 0.0;
-    jacobians[3][1] = -1.0 / sigma_phase_;
-  }
+  ppp_aux_jacobians(pred, sigma_code_, sigma_phase_, jacobians);
   return true;
 }
 

@@ -11,6 +11,7 @@
 #include "gilnav/gnss/ppp_model.hpp"
 #include "gilnav/gnss/ppp_observations.hpp"
 #include "gilnav/gnss/ppp_prediction.hpp"
+#include "ppp_factor_common.hpp"
 
 namespace gilnav::fgo {
 

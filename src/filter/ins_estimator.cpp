@@ -489,9 +489,7 @@ void InsEstimator::vehicle_updates(const ImuRecord& raw) {
     // Horizontal part only: the vertical specific force carries the accelerometer's z bias and scale
     // error (an unknown 14 mg on the rtklibexplorer drive), a pull-away is horizontal.
     const Eigen::Vector3d f_b = (ws.mean_f_b - nav_.b_a).cwiseQuotient(Eigen::Vector3d::Ones() + nav_.s_a);
-    const Eigen::Vector3d a_e = nav_.R_e_b * f_b + gravity_ecef(nav_.p_ecef);
-    const Eigen::Vector3d up = nav_.p_ecef.normalized();  // geocentric up: within 0.2 deg of the normal
-    rest = (a_e - a_e.dot(up) * up).norm() < opt_.vehicle.zupt_max_accel_m_s2;
+    rest = horizontal_acceleration(nav_.R_e_b, f_b, nav_.p_ecef) < opt_.vehicle.zupt_max_accel_m_s2;
   }
   at_rest_ = rest;
   if (rest && heading_unknown_) {

@@ -158,10 +158,7 @@ void InsEstimator::publish_gnss_fix(const Eigen::Vector3d& p_ant, const Eigen::M
   e.t = nav_.t;
   e.p_ecef = p_ant - nav_.R_e_b * opt_.p_b_antenna_m;
   if (v_ecef && v_ecef->allFinite()) e.v_ecef = *v_ecef;
-  const Eigen::Matrix3d R_n_e = R_ned_at(e.p_ecef);
-  Eigen::Matrix3d R_enu_e;
-  R_enu_e << R_n_e.row(1), R_n_e.row(0), -R_n_e.row(2);
-  e.sd_enu = (R_enu_e * cov_ecef * R_enu_e.transpose()).diagonal().cwiseMax(0.0).cwiseSqrt();
+  set_sd_from_ecef(e, R_ned_at(e.p_ecef), &cov_ecef, nullptr, nullptr);
   e.status = SolutionStatus::Single;
   e.num_sats = num_sats;
   ++solutions_;
@@ -182,20 +179,10 @@ void InsEstimator::output(const ImuRecord& raw) {
   e.attitude = eu;
   const int c = state_.column({kBlockIns, 0});
   const auto P = state_.P();
-  Eigen::Matrix3d R_enu_e;
-  R_enu_e << R_n_e.row(1), R_n_e.row(0), -R_n_e.row(2);
   const Eigen::Matrix3d Pp = P.block<3, 3>(c + ins_idx::kPos, c + ins_idx::kPos);
   const Eigen::Matrix3d Pv = P.block<3, 3>(c + ins_idx::kVel, c + ins_idx::kVel);
-  e.sd_enu = (R_enu_e * Pp * R_enu_e.transpose()).diagonal().cwiseMax(0.0).cwiseSqrt();
-  e.sd_v_enu = (R_enu_e * Pv * R_enu_e.transpose()).diagonal().cwiseMax(0.0).cwiseSqrt();
-  // Attitude error (ECEF) in the heading frame: about the forward (roll) and right (pitch) horizontal
-  // axes and the local down (heading), small angles on a nearly level vehicle.
-  const double ch = std::cos(eu.heading), sh = std::sin(eu.heading);
-  Eigen::Matrix3d R_h_n;
-  R_h_n << ch, sh, 0, -sh, ch, 0, 0, 0, 1;
-  const Eigen::Matrix3d T = R_h_n * R_n_e;
   const Eigen::Matrix3d Pa = P.block<3, 3>(c + ins_idx::kAtt, c + ins_idx::kAtt);
-  e.sd_att = (T * Pa * T.transpose()).diagonal().cwiseMax(0.0).cwiseSqrt();
+  set_sd_from_ecef(e, R_n_e, &Pp, &Pv, &Pa);
   if (heading_unknown_) {  // levelled, heading not yet known: no attitude rather than a made-up heading
     e.attitude.reset();
     e.sd_att.reset();
@@ -203,7 +190,7 @@ void InsEstimator::output(const ImuRecord& raw) {
   const bool aided = ever_aided_ && opt_.mode != "ins_only" && nav_.t - last_aided_t_ <= opt_.filter.status_hold_s;
   e.status = aided ? aided_status_ : SolutionStatus::DeadReckoning;
   e.num_sats = aided ? last_num_sats_ : 0;
-  if (!e.p_ecef.allFinite() || !e.v_ecef->allFinite() || !e.sd_enu->allFinite()) {
+  if (!e.p_ecef.allFinite() || !e.v_ecef->allFinite() || !e.sd_enu) {  // sd_enu: cleared when not finite
     restart("non-finite solution");
     return;
   }

@@ -100,4 +100,10 @@ ImuRecord from_rates(GpsTime t, double dt, const Eigen::Vector3d& w_ib_b, const 
   return r;
 }
 
+double horizontal_acceleration(const Eigen::Matrix3d& R_e_b, const Eigen::Vector3d& f_b, const Eigen::Vector3d& p_ecef) {
+  const Eigen::Vector3d a_e = R_e_b * f_b + gravity_ecef(p_ecef);
+  const Eigen::Vector3d up = p_ecef.normalized();
+  return (a_e - a_e.dot(up) * up).norm();
+}
+
 }  // namespace gilnav

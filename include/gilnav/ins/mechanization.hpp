@@ -57,5 +57,9 @@ ImuRecord from_rates(GpsTime t, double dt, const Eigen::Vector3d& w_ib_b, const 
 // Mean rates of a (compensated) record: dtheta / dt and dv / dt, what ins_transition() takes.
 inline Eigen::Vector3d mean_rate(const ImuRecord& r) { return r.dtheta_b / r.dt; }
 inline Eigen::Vector3d mean_specific_force(const ImuRecord& r) { return r.dv_b / r.dt; }
+// The horizontal part of the kinematic acceleration R_e_b f_b + g(p) [m/s^2] (f_b: bias-corrected specific
+// force; horizontal: normal to the geocentric up, within 0.2 deg of the ellipsoid normal). The rest
+// detectors' deceleration test: a smooth stop is quiet for the IMU but not zero here.
+double horizontal_acceleration(const Eigen::Matrix3d& R_e_b, const Eigen::Vector3d& f_b, const Eigen::Vector3d& p_ecef);
 
 }  // namespace gilnav

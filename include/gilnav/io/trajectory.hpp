@@ -56,6 +56,13 @@ struct TrajectoryEpoch {
   int num_sats = -1;  // -1: unknown
 };
 
+// The epoch's sd from ECEF covariances (R_n_e: NED from ECEF at the epoch): position and velocity in ENU;
+// the attitude error (ECEF, left perturbation) about the forward and right horizontal axes and the local
+// down of the epoch's heading (small angles on a nearly level vehicle; needs e.attitude). A null matrix
+// leaves that sd as it is; a non-finite result clears all three.
+void set_sd_from_ecef(TrajectoryEpoch& e, const Eigen::Matrix3d& R_n_e, const Eigen::Matrix3d* P_pos, const Eigen::Matrix3d* P_vel,
+                      const Eigen::Matrix3d* P_att);
+
 struct Trajectory {
   std::string source;  // file it was read from, for messages
   std::vector<TrajectoryEpoch> epochs;
